@@ -1,0 +1,51 @@
+#pragma once
+#include <mrpt/containers/yaml.h>
+
+#include <initializer_list>
+#include <set>
+#include <string>
+
+namespace locus
+{
+/// Loads a YAML file; throws locus::Error naming the file when it is missing, unreadable or malformed.
+/// (Works around MRPT 2.5.8's yaml::FromFile, which only prints libfyaml errors and returns a partial
+/// tree: see YamlParams.cpp.)
+mrpt::containers::yaml loadYamlFile(const std::string& path);
+/// Same for YAML text; `origin` names the source in error messages.
+mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin);
+
+/// Validating reader over one YAML map: typed getters with defaults and allowed ranges, and finish()
+/// rejects keys that were never asked for. Every error names "<origin>: <path.to.key>" and the problem.
+/// This is the only place YAML is interpreted; algorithms take typed parameter structs.
+class YamlSection
+{
+   public:
+    YamlSection(const mrpt::containers::yaml& node, std::string origin, std::string path = "");
+
+    double getDouble(const std::string& key, double def, double min, double max);
+    int getInt(const std::string& key, int def, int min, int max);
+    bool getBool(const std::string& key, bool def);
+    std::string getString(const std::string& key, const std::string& def);
+    /// A string that must be one of `allowed`.
+    std::string getEnum(
+        const std::string& key, const std::string& def, std::initializer_list<const char*> allowed);
+    /// A sub-map (an empty section if the key is absent).
+    YamlSection section(const std::string& key);
+    bool has(const std::string& key) const;
+
+    /// Throws if the map holds a key that no getter asked for (catches typos in parameter files).
+    void finish() const;
+
+    const std::string& origin() const { return origin_; }
+    std::string where(const std::string& key) const;
+
+   private:
+    const mrpt::containers::yaml::node_t* find(const std::string& key);
+    std::string scalarText(const std::string& key, const mrpt::containers::yaml::node_t& n) const;
+
+    mrpt::containers::yaml node_;
+    std::string origin_, path_;
+    std::set<std::string> used_;
+};
+
+}  // namespace locus

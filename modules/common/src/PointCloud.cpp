@@ -1,0 +1,88 @@
+#include <locus/common/Error.h>
+#include <locus/common/PointCloud.h>
+
+#include <string>
+
+namespace locus
+{
+void PointCloud::clear()
+{
+    for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &intensity, &time}) v->clear();
+}
+
+void PointCloud::reserve(std::size_t n)
+{
+    for (auto* v : {&x, &y, &z}) v->reserve(n);
+}
+
+void PointCloud::resize(std::size_t n)
+{
+    const bool withN = hasNormals(), withI = hasIntensity(), withT = hasTime();
+    for (auto* v : {&x, &y, &z}) v->resize(n);
+    if (withN)
+        for (auto* v : {&nx, &ny, &nz}) v->resize(n);
+    if (withI) intensity.resize(n);
+    if (withT) time.resize(n);
+}
+
+void PointCloud::checkConsistent() const
+{
+    const std::size_t n = x.size();
+    auto check = [n](const std::vector<float>& v, const char* name, bool optional) {
+        if ((optional && v.empty()) || v.size() == n) return;
+        throw Error(
+            std::string("PointCloud: channel '") + name + "' has " + std::to_string(v.size()) +
+            " elements, expected " + std::to_string(n));
+    };
+    check(y, "y", false);
+    check(z, "z", false);
+    check(nx, "nx", true);
+    check(ny, "ny", true);
+    check(nz, "nz", true);
+    check(intensity, "intensity", true);
+    check(time, "time", true);
+}
+
+void transformCloud(
+    const PointCloud& in, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, PointCloud& out)
+{
+    const Eigen::Matrix3f Rf = R.cast<float>();
+    const Eigen::Vector3f tf = t.cast<float>();
+    const std::size_t n = in.size();
+    if (&in != &out)
+    {
+        out.intensity = in.intensity;
+        out.time = in.time;
+    }
+    out.x.resize(n);
+    out.y.resize(n);
+    out.z.resize(n);
+    for (std::size_t i = 0; i < n; i++)
+    {
+        const Eigen::Vector3f p = Rf * in.point(i) + tf;
+        out.x[i] = p.x();
+        out.y[i] = p.y();
+        out.z[i] = p.z();
+    }
+    if (in.hasNormals())
+    {
+        out.nx.resize(n);
+        out.ny.resize(n);
+        out.nz.resize(n);
+        for (std::size_t i = 0; i < n; i++)
+        {
+            const Eigen::Vector3f nn = Rf * in.normal(i);
+            out.nx[i] = nn.x();
+            out.ny[i] = nn.y();
+            out.nz[i] = nn.z();
+        }
+    }
+    else
+    {
+        out.nx.clear();
+        out.ny.clear();
+        out.nz.clear();
+    }
+}
+
+}  // namespace locus

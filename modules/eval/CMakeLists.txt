@@ -1,0 +1,1 @@
+# locus::eval — (in progress)

@@ -1,0 +1,1 @@
+# locus::io — (in progress)

@@ -1,0 +1,1 @@
+# locus::maps — (in progress)

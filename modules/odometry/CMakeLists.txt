@@ -1,0 +1,1 @@
+# locus::odometry — (in progress)

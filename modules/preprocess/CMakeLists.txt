@@ -1,0 +1,1 @@
+# locus::preprocess — (in progress)

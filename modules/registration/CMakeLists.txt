@@ -1,0 +1,1 @@
+# locus::registration — (in progress)

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages this project needs (only the missing ones). Run as root.
+set -euo pipefail
+PKGS=(build-essential cmake git pkg-config libmrpt-dev mrpt-apps libceres-dev libnanoflann-dev
+      libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
+      libegl-mesa0 libgl1-mesa-dri xvfb xauth x11-apps)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[install_deps] installing: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

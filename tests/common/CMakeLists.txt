@@ -1,0 +1,2 @@
+locus_add_test(NAME test_common SOURCES test_yaml_params.cpp test_trajectory.cpp test_point_cloud.cpp
+  DEPENDS locus::common)
