@@ -3,6 +3,8 @@
 #include <locus/common/PointCloud.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 TEST(PointCloud, TransformMovesPointsAndRotatesNormals)
 {
@@ -30,4 +32,35 @@ TEST(PointCloud, InconsistentChannelsAreReported)
     EXPECT_THROW(c.checkConsistent(), locus::Error);
     c.intensity.push_back(2.0f);
     EXPECT_NO_THROW(c.checkConsistent());
+}
+
+#include <locus/common/KdTree.h>
+
+#include <random>
+
+TEST(KdTree, MatchesBruteForceNearestNeighbours)
+{
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> U(-10, 10);
+    locus::PointCloud c;
+    for (int i = 0; i < 2000; i++) c.push_back(U(rng), U(rng), U(rng));
+    locus::KdTree tree(&c);
+    for (int q = 0; q < 100; q++)
+    {
+        const float p[3] = {U(rng), U(rng), U(rng)};
+        std::uint32_t idx[5];
+        float d2[5];
+        ASSERT_EQ(tree.knn(p, 5, idx, d2), 5u);
+        std::vector<std::pair<float, std::uint32_t>> all;
+        for (std::uint32_t i = 0; i < c.size(); i++)
+        {
+            const float dx = c.x[i] - p[0], dy = c.y[i] - p[1], dz = c.z[i] - p[2];
+            all.emplace_back(dx * dx + dy * dy + dz * dz, i);
+        }
+        std::sort(all.begin(), all.end());
+        for (int k = 0; k < 5; k++) EXPECT_EQ(idx[k], all[k].second);
+        std::vector<std::pair<std::uint32_t, float>> rad;
+        const float r = std::sqrt(all[9].first) + 1e-4f;
+        EXPECT_EQ(tree.radius(p, r, rad), 10u);
+    }
 }
