@@ -64,3 +64,21 @@ TEST(KdTree, MatchesBruteForceNearestNeighbours)
         EXPECT_EQ(tree.radius(p, r, rad), 10u);
     }
 }
+
+#include <locus/common/ThreadPool.h>
+
+TEST(ThreadPool, CoversEveryIndexOnceForAnyThreadCount)
+{
+    for (int threads : {1, 2, 3})
+    {
+        locus::ThreadPool pool(threads);
+        for (std::size_t n : {0u, 10u, 1000u, 12345u})
+        {
+            std::vector<int> hits(n, 0);
+            pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; i++) hits[i]++;
+            });
+            EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), static_cast<long>(n));
+        }
+    }
+}
