@@ -1,0 +1,60 @@
+#pragma once
+#include <locus/common/KdTree.h>
+#include <locus/common/PointCloud.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace locus
+{
+/// What registration needs from a target (a previous scan or a local map): nearest-neighbour
+/// queries in the target frame, and each target point's position and unit normal (and, for classic
+/// GICP, its neighbourhood covariance). Maps implement this so that registration never copies them.
+/// Queries must be thread-safe (const).
+class RegistrationTarget
+{
+   public:
+    virtual ~RegistrationTarget() = default;
+    virtual std::size_t size() const = 0;
+    virtual bool nearest(const float* q, float maxDist2, std::uint32_t& idx,
+                         float& dist2) const = 0;
+    virtual Eigen::Vector3d point(std::uint32_t idx) const = 0;
+    virtual Eigen::Vector3d normal(std::uint32_t idx) const = 0;
+    /// Per-point covariance (classic GICP); nullptr if this target has none.
+    virtual const Eigen::Matrix3d* covariance(std::uint32_t) const { return nullptr; }
+};
+
+/// A point cloud with normals as registration target, indexed by its own k-d tree.
+class CloudTarget final : public RegistrationTarget
+{
+   public:
+    CloudTarget() = default;
+    /// Keeps a reference to `cloud` (must outlive this object) and builds the k-d tree.
+    explicit CloudTarget(const PointCloud& cloud) { reset(cloud); }
+    void reset(const PointCloud& cloud);
+    /// Classic GICP: per-point covariances (size() entries).
+    void setCovariances(std::vector<Eigen::Matrix3d> covs) { covs_ = std::move(covs); }
+
+    std::size_t size() const override { return cloud_ ? cloud_->size() : 0; }
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override
+    {
+        return tree_.nearest(q, maxDist2, idx, dist2);
+    }
+    Eigen::Vector3d point(std::uint32_t i) const override { return cloud_->pointd(i); }
+    Eigen::Vector3d normal(std::uint32_t i) const override { return cloud_->normald(i); }
+    const Eigen::Matrix3d* covariance(std::uint32_t i) const override
+    {
+        return covs_.empty() ? nullptr : &covs_[i];
+    }
+    const KdTree& tree() const { return tree_; }
+    const PointCloud* cloud() const { return cloud_; }
+
+   private:
+    const PointCloud* cloud_ = nullptr;
+    KdTree tree_;
+    std::vector<Eigen::Matrix3d> covs_;
+};
+
+}  // namespace locus

@@ -1,0 +1,353 @@
+#include <ceres/ceres.h>
+#include <locus/common/Error.h>
+#include <locus/registration/GicpCovariance.h>
+#include <locus/registration/Registration.h>
+#include <locus/registration/Se3Manifold.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+
+namespace locus
+{
+ResidualType residualTypeFromString(const std::string& s)
+{
+    if (s == "normal_gicp") return ResidualType::NormalGicp;
+    if (s == "gicp") return ResidualType::ClassicGicp;
+    if (s == "point_to_plane") return ResidualType::PointToPlane;
+    throw Error("unknown residual type '" + s + "' (normal_gicp, gicp, point_to_plane)");
+}
+
+const char* toString(ResidualType t)
+{
+    switch (t)
+    {
+        case ResidualType::NormalGicp:
+            return "normal_gicp";
+        case ResidualType::ClassicGicp:
+            return "gicp";
+        case ResidualType::PointToPlane:
+            return "point_to_plane";
+    }
+    return "?";
+}
+
+RobustLoss robustLossFromString(const std::string& s)
+{
+    if (s == "none") return RobustLoss::None;
+    if (s == "huber") return RobustLoss::Huber;
+    if (s == "cauchy") return RobustLoss::Cauchy;
+    if (s == "geman_mcclure") return RobustLoss::GemanMcClure;
+    throw Error("unknown robust loss '" + s + "' (none, huber, cauchy, geman_mcclure)");
+}
+
+namespace
+{
+Eigen::Matrix3d skew(const Eigen::Vector3d& v)
+{
+    Eigen::Matrix3d S;
+    S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return S;
+}
+
+/// IRLS weight for a squared whitened residual e2 (robust kernels as in Zhang's M-estimator notes).
+double robustWeight(RobustLoss loss, double e2, double c)
+{
+    switch (loss)
+    {
+        case RobustLoss::None:
+            return 1.0;
+        case RobustLoss::Huber:
+        {
+            const double e = std::sqrt(e2);
+            return e <= c ? 1.0 : c / e;
+        }
+        case RobustLoss::Cauchy:
+            return 1.0 / (1.0 + e2 / (c * c));
+        case RobustLoss::GemanMcClure:
+        {
+            const double d = c * c + e2;
+            return (c * c * c * c) / (d * d);
+        }
+    }
+    return 1.0;
+}
+
+/// One correspondence, frozen during an outer iteration: source point a (source frame), target
+/// point b and the whitening W with W^T W = M = (C_b + R C_a R^T)^-1 (times the robust weight).
+struct Match
+{
+    Eigen::Vector3d a, b;
+    Eigen::Matrix3d W;
+};
+
+/// The GICP cost sum_i |W_i (b_i - R a_i - t)|^2 as ONE Ceres residual block of 3m residuals over
+/// the 7-number pose [t, q]. Residual rows are computed in parallel over fixed chunks (each row
+/// written by exactly one thread) so the Jacobian, and Ceres's serial reduction of it, do not
+/// depend on the thread count.
+class GicpCost final : public ceres::CostFunction
+{
+   public:
+    GicpCost(const std::vector<Match>& m, ThreadPool& pool) : matches_(m), pool_(pool)
+    {
+        mutable_parameter_block_sizes()->push_back(7);
+    }
+    void resize() { set_num_residuals(static_cast<int>(3 * matches_.size())); }
+
+    bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override
+    {
+        const double* x = params[0];
+        const Eigen::Vector3d t(x[0], x[1], x[2]);
+        const Eigen::Quaterniond q = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
+        const Eigen::Matrix3d R = q.toRotationMatrix();
+        const Eigen::Vector3d v = q.vec();
+        const double w = q.w();
+        double* J = jacobians ? jacobians[0] : nullptr;
+        pool_.parallelFor(
+            matches_.size(),
+            [&](std::size_t begin, std::size_t end)
+            {
+                for (std::size_t i = begin; i < end; i++)
+                {
+                    const Match& m = matches_[i];
+                    const Eigen::Vector3d r = m.W * (m.b - R * m.a - t);
+                    residuals[3 * i + 0] = r.x();
+                    residuals[3 * i + 1] = r.y();
+                    residuals[3 * i + 2] = r.z();
+                    if (!J) continue;
+                    // d(R(q) a)/dq for R(q) a = a + 2w (v x a) + 2 v x (v x a), columns (qx qy qz
+                    // qw).
+                    const Eigen::Vector3d& a = m.a;
+                    Eigen::Matrix<double, 3, 4> dRa;
+                    dRa.leftCols<3>() =
+                        2.0 * (-w * skew(a) + v.dot(a) * Eigen::Matrix3d::Identity() +
+                               v * a.transpose() - 2.0 * a * v.transpose());
+                    dRa.col(3) = 2.0 * v.cross(a);
+                    Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> Ji(J + 21 * i);
+                    Ji.leftCols<3>() = -m.W;
+                    Ji.rightCols<4>() = -m.W * dRa;
+                }
+            });
+        return true;
+    }
+
+   private:
+    const std::vector<Match>& matches_;
+    ThreadPool& pool_;
+};
+
+double rotationAngle(const Eigen::Matrix3d& R)
+{
+    return Eigen::AngleAxisd(R).angle();
+}
+}  // namespace
+
+struct Registration::Impl
+{
+    explicit Impl(ThreadPool& pool) : cost(matches, pool) {}
+    std::vector<std::int32_t> corr;  // per source point: target index or -1
+    std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
+    std::vector<Match> matches;      // compacted, in source order
+    GicpCost cost;
+    Se3Manifold manifold;
+};
+
+Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>(pool_)) {}
+Registration::~Registration() = default;
+
+RegistrationResult Registration::align(const PointCloud& source, const RegistrationTarget& target,
+                                       const Eigen::Isometry3d& guess, const RegistrationParams& p,
+                                       const std::vector<Eigen::Matrix3d>* sourceCovs)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    RegistrationResult res;
+    res.T = guess;
+    const std::size_t n = source.size();
+    if (p.residual != ResidualType::PointToPlane && !source.hasNormals() &&
+        p.residual == ResidualType::NormalGicp)
+        throw Error("Registration: NormalGicp needs source normals");
+    if (p.residual == ResidualType::ClassicGicp && (!sourceCovs || sourceCovs->size() != n))
+        throw Error("Registration: ClassicGicp needs one covariance per source point");
+    if (n == 0 || target.size() == 0) return res;
+
+    auto& corr = impl_->corr;
+    auto& perPoint = impl_->perPoint;
+    auto& matches = impl_->matches;
+    corr.resize(n);
+    perPoint.resize(n);
+
+    const float maxD2 =
+        static_cast<float>(p.maxCorrespondenceDistance * p.maxCorrespondenceDistance);
+    const double eps = p.covarianceEpsilon;
+    Eigen::Isometry3d T = guess;
+    double x[7];
+
+    // Finds correspondences for pose T and freezes the whitening of each (GICP: M_i uses R of T).
+    auto associate = [&](const Eigen::Isometry3d& Tc)
+    {
+        const Eigen::Matrix3d R = Tc.linear();
+        const Eigen::Vector3d tt = Tc.translation();
+        pool_.parallelFor(
+            n,
+            [&](std::size_t b, std::size_t e)
+            {
+                for (std::size_t i = b; i < e; i++)
+                {
+                    const Eigen::Vector3d a = source.pointd(i);
+                    const Eigen::Vector3d pa = R * a + tt;
+                    const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
+                    std::uint32_t idx;
+                    float d2;
+                    if (!target.nearest(q, maxD2, idx, d2))
+                    {
+                        corr[i] = -1;
+                        continue;
+                    }
+                    Match& m = perPoint[i];
+                    m.a = a;
+                    m.b = target.point(idx);
+                    if (p.residual == ResidualType::PointToPlane)
+                    {
+                        const Eigen::Vector3d nb = target.normal(idx);
+                        m.W = nb * nb.transpose();
+                    }
+                    else
+                    {
+                        Eigen::Matrix3d Ca, Cb;
+                        if (p.residual == ResidualType::NormalGicp)
+                        {
+                            Ca = covarianceFromNormal(source.normald(i), eps);
+                            Cb = covarianceFromNormal(target.normal(idx), eps);
+                        }
+                        else
+                        {
+                            Ca = (*sourceCovs)[i];
+                            const Eigen::Matrix3d* cb = target.covariance(idx);
+                            Cb = cb ? *cb : covarianceFromNormal(target.normal(idx), eps);
+                        }
+                        const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
+                        // M = S^-1 = L L^T  ->  W = L^T gives |W r|^2 = r^T M r.
+                        Eigen::LLT<Eigen::Matrix3d> llt(S.inverse());
+                        m.W = llt.matrixL().transpose();
+                    }
+                    if (p.robustLoss != RobustLoss::None)
+                    {
+                        const double e2 = (m.W * (m.b - pa)).squaredNorm();
+                        m.W *= std::sqrt(robustWeight(p.robustLoss, e2, p.robustScale));
+                    }
+                    corr[i] = static_cast<std::int32_t>(idx);
+                }
+            });
+        matches.clear();
+        double sumDist = 0;
+        for (std::size_t i = 0; i < n; i++)
+            if (corr[i] >= 0)
+            {
+                matches.push_back(perPoint[i]);
+                sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
+            }
+        res.correspondences = matches.size();
+        res.meanDistance = matches.empty() ? 0.0 : sumDist / matches.size();
+        return matches.size() >= static_cast<std::size_t>(std::max(p.minCorrespondences, 6));
+    };
+
+    ceres::Solver::Options opts;
+    opts.linear_solver_type = ceres::DENSE_QR;
+    opts.max_num_iterations = p.solverIterations;
+    opts.logging_type = ceres::SILENT;
+    opts.minimizer_progress_to_stdout = false;
+    opts.num_threads = 1;  // parallelism is inside GicpCost, deterministic
+
+    for (int it = 0; it < p.maxIterations; it++)
+    {
+        if (!associate(T)) break;
+        res.valid = true;
+        impl_->cost.resize();
+        const Eigen::Quaterniond q(T.linear());
+        x[0] = T.translation().x();
+        x[1] = T.translation().y();
+        x[2] = T.translation().z();
+        x[3] = q.x();
+        x[4] = q.y();
+        x[5] = q.z();
+        x[6] = q.w();
+        ceres::Problem::Options po;
+        po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+        po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+        po.enable_fast_removal = false;
+        ceres::Problem problem(po);
+        problem.AddResidualBlock(&impl_->cost, nullptr, x);
+        problem.SetManifold(x, &impl_->manifold);
+        ceres::Solver::Summary summary;
+        ceres::Solve(opts, &problem, &summary);
+
+        Eigen::Isometry3d Tn = Eigen::Isometry3d::Identity();
+        Tn.linear() = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized().toRotationMatrix();
+        Tn.translation() = Eigen::Vector3d(x[0], x[1], x[2]);
+        const Eigen::Isometry3d step = T.inverse() * Tn;
+        T = Tn;
+        res.iterations = it + 1;
+        if (step.translation().norm() < p.transformationEpsilon &&
+            rotationAngle(step.linear()) < p.transformationEpsilon)
+        {
+            res.converged = true;
+            break;
+        }
+    }
+    res.T = T;
+    if (!res.valid)
+    {
+        res.elapsedMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        return res;
+    }
+
+    // Final correspondences at the solution: cost, Hessian, degeneracy and covariance.
+    if (!associate(T))
+    {
+        res.valid = false;
+        res.elapsedMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        return res;
+    }
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d tt = T.translation();
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    double sumE2 = 0;
+    for (const Match& m : matches)
+    {
+        const Eigen::Vector3d Ra = R * m.a;
+        const Eigen::Vector3d r = m.W * (m.b - Ra - tt);
+        sumE2 += r.squaredNorm();
+        // Tangent Jacobian of r w.r.t. the manifold perturbation [rho, phi] (t + rho, Exp(phi) R):
+        // [-W, W [Ra]x].
+        Eigen::Matrix<double, 3, 6> Jt;
+        Jt.leftCols<3>() = -m.W;
+        Jt.rightCols<3>() = m.W * skew(Ra);
+        H.noalias() += Jt.transpose() * Jt;
+    }
+    const std::size_t m = matches.size();
+    res.finalCost = sumE2 / m;
+    res.inlierRatio = double(m) / n;
+    res.hessian = H;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H);
+    res.hessianEigenvalues = es.eigenvalues();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esT(H.topLeftCorner<3, 3>());
+    res.translationEigenvalues = esT.eigenvalues();
+    res.weakestTranslationDirection = esT.eigenvectors().col(0);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esR(H.bottomRightCorner<3, 3>());
+    res.rotationEigenvalues = esR.eigenvalues();
+    res.conditionNumber =
+        res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
+    const double dof = (p.residual == ResidualType::PointToPlane ? 1.0 : 3.0) * m - 6.0;
+    const double sigma2 = dof > 0 ? sumE2 / dof : 1.0;
+    res.covariance = sigma2 * H.completeOrthogonalDecomposition().pseudoInverse();
+    res.elapsedMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+}
+
+}  // namespace locus

@@ -1,0 +1,2 @@
+locus_add_test(NAME test_registration SOURCES test_gicp_covariance.cpp test_registration_synthetic.cpp
+  DEPENDS locus::registration)

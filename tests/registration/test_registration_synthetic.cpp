@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+#include <locus/registration/GicpCovariance.h>
+#include <locus/registration/Registration.h>
+
+#include <Eigen/Geometry>
+
+#include "synthetic_scene.h"
+
+namespace
+{
+using locus::Registration;
+using locus::RegistrationParams;
+using locus::ResidualType;
+
+Eigen::Isometry3d knownMotion()
+{
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() =
+        Eigen::AngleAxisd(0.12, Eigen::Vector3d(0.1, -0.2, 1.0).normalized()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.35, -0.2, 0.05);
+    return T;
+}
+
+double rotErrDeg(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B)
+{
+    return Eigen::AngleAxisd(A.linear().transpose() * B.linear()).angle() * 180.0 / M_PI;
+}
+
+// The source is the target scene seen from a pose T: source = T^-1 * target. Registration from
+// identity must return T_target_source = T.
+struct Scene
+{
+    locus::PointCloud target, source;
+    Eigen::Isometry3d T;
+    Scene()
+    {
+        target = locus::test::syntheticRoom(5, 500);
+        T = knownMotion();
+        const Eigen::Isometry3d Ti = T.inverse();
+        locus::transformCloud(target, Ti.linear(), Ti.translation(), source);
+    }
+};
+}  // namespace
+
+class RegistrationSynthetic : public ::testing::TestWithParam<ResidualType>
+{
+};
+
+TEST_P(RegistrationSynthetic, RecoversKnownTransformTo1e4)
+{
+    Scene s;
+    locus::CloudTarget target(s.target);
+    std::vector<Eigen::Matrix3d> covs;
+    if (GetParam() == ResidualType::ClassicGicp)
+    {
+        // exact plane covariances of the synthetic scene (classic GICP takes them from the caller)
+        for (std::size_t i = 0; i < s.source.size(); i++)
+            covs.push_back(locus::covarianceFromNormal(s.source.normald(i), 1e-3));
+    }
+    RegistrationParams p;
+    p.residual = GetParam();
+    p.maxCorrespondenceDistance = 1.0;
+    p.maxIterations = 50;
+    p.transformationEpsilon = 1e-7;
+    Registration reg(1);
+    const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), p,
+                             covs.empty() ? nullptr : &covs);
+    ASSERT_TRUE(r.valid);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-4)
+        << r.T.translation().transpose();
+    EXPECT_LT(rotErrDeg(r.T, s.T), 1e-4 * 180 / M_PI);
+    EXPECT_GT(r.inlierRatio, 0.99);
+    EXPECT_LT(r.meanDistance, 1e-4);
+    // well-conditioned room: every translation direction observed
+    EXPECT_LT(r.conditionNumber, 100.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllResiduals, RegistrationSynthetic,
+                         ::testing::Values(ResidualType::NormalGicp, ResidualType::ClassicGicp,
+                                           ResidualType::PointToPlane),
+                         [](const ::testing::TestParamInfo<ResidualType>& pi)
+                         { return std::string(locus::toString(pi.param)); });
+
+TEST(Registration, IdenticalResultsForOneAndTwoThreads)
+{
+    Scene s;
+    locus::CloudTarget target(s.target);
+    RegistrationParams p;
+    Registration r1(1), r2(2);
+    const auto a = r1.align(s.source, target, Eigen::Isometry3d::Identity(), p);
+    const auto b = r2.align(s.source, target, Eigen::Isometry3d::Identity(), p);
+    EXPECT_EQ(a.iterations, b.iterations);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) EXPECT_EQ(a.T.matrix()(i, j), b.T.matrix()(i, j));
+    EXPECT_EQ(a.finalCost, b.finalCost);
+}
+
+TEST(Registration, TunnelIsReportedDegenerate)
+{
+    // A long square corridor along x with no features: translation along x is unobservable.
+    std::mt19937 rng(2);
+    locus::PointCloud c;
+    locus::test::sampleBox(c, {-200, -2, -1.5f}, {200, 2, 2.5f}, 3000, true, rng);
+    locus::PointCloud tunnel;  // keep the side walls, floor and ceiling only within |x| < 15
+    for (std::size_t i = 0; i < c.size(); i++)
+        if (std::abs(c.x[i]) < 15)
+        {
+            tunnel.push_back(c.x[i], c.y[i], c.z[i]);
+            tunnel.nx.push_back(c.nx[i]);
+            tunnel.ny.push_back(c.ny[i]);
+            tunnel.nz.push_back(c.nz[i]);
+        }
+    locus::CloudTarget target(tunnel);
+    Registration reg(1);
+    const auto r = reg.align(tunnel, target, Eigen::Isometry3d::Identity(), RegistrationParams());
+    ASSERT_TRUE(r.valid);
+    // With eps = 1e-3 the in-plane GICP weight is ~1/500 of the normal one, so even a perfectly
+    // featureless tunnel keeps a condition number near 500 (the room above stays below 100).
+    EXPECT_GT(r.conditionNumber, 300.0);
+    EXPECT_GT(std::abs(r.weakestTranslationDirection.x()), 0.99);
+}
+
+TEST(Registration, TooFewCorrespondencesIsInvalidAndKeepsGuess)
+{
+    Scene s;
+    locus::CloudTarget target(s.target);
+    Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+    far.translation() = Eigen::Vector3d(1000, 0, 0);
+    Registration reg(1);
+    const auto r = reg.align(s.source, target, far, RegistrationParams());
+    EXPECT_FALSE(r.valid);
+    EXPECT_EQ(r.T.translation().x(), 1000.0);
+}
