@@ -1,0 +1,68 @@
+#pragma once
+#include <locus/common/KdTree.h>
+#include <locus/common/PointCloud.h>
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace locus
+{
+/// Parameters of NormalEstimator (plain values; validated by the constructor).
+struct NormalEstimatorParams
+{
+    int k = 20;           ///< neighbours per point (the point itself included), >= 3
+    double radius = 0.0;  ///< [m] 0: pure kNN; > 0: the k nearest that are within radius
+    int threads = 1;      ///< worker threads (>= 1); results are bit-identical for any count
+    bool compute_curvature = false;  ///< also fill curvature() (surface variation)
+};
+
+/// LOCUS 2.0, step 5: one unit normal per point from PCA of its k nearest neighbours, computed once
+/// per scan and stored in PointCloud::nx/ny/nz (normals then travel with the points).
+/// The normal is the eigenvector of the smallest eigenvalue of the neighbourhood covariance
+/// (closed-form 3x3 solver in double), oriented towards the viewpoint (the sensor origin).
+/// A point with fewer than 3 neighbours, or whose neighbourhood is degenerate (coincident or
+/// collinear points: middle eigenvalue < 1e-6 x largest), gets the unit vector pointing to the
+/// viewpoint as its normal and is flagged.
+class NormalEstimator
+{
+   public:
+    /// Throws locus::Error on invalid parameters (message names the field).
+    explicit NormalEstimator(const NormalEstimatorParams& params = {});
+
+    /// Builds an internal k-d tree over `cloud` (see tree()) and fills its normals.
+    void compute(PointCloud& cloud, const Eigen::Vector3f& viewpoint);
+    /// Same with a k-d tree the caller already built over `cloud`.
+    void compute(PointCloud& cloud, const KdTree& tree, const Eigen::Vector3f& viewpoint);
+
+    /// Number of flagged points (too few neighbours or degenerate neighbourhood) in the last call.
+    std::size_t degenerateCount() const { return degenerateCount_; }
+    /// Per-point flags of the last call (1 = flagged).
+    const std::vector<std::uint8_t>& degenerateFlags() const { return flags_; }
+    /// Surface variation lambda_min / (lambda_0 + lambda_1 + lambda_2) in [0, 1/3] per point
+    /// (0 = perfectly planar; 0 for flagged points); empty unless compute_curvature.
+    const std::vector<float>& curvature() const { return curvature_; }
+    /// The tree built by compute(cloud, viewpoint): valid while that cloud's points are unchanged.
+    const KdTree& tree() const { return tree_; }
+
+    const NormalEstimatorParams& params() const { return params_; }
+
+   private:
+    NormalEstimatorParams params_;
+    KdTree tree_;
+    std::vector<std::uint8_t> flags_;
+    std::vector<float> curvature_;
+    std::size_t degenerateCount_ = 0;
+    std::vector<std::uint32_t> idxBuf_;  // threads * k
+    std::vector<float> distBuf_;         // threads * k
+};
+
+/// Covariance (1/n normalisation, about the neighbourhood mean, in double) of the k nearest
+/// neighbours of every point of `cloud` (the point itself included), for classic GICP (Segal et
+/// al.). Points with fewer than 3 neighbours get the identity. `tree` must be built over `cloud`.
+/// Multi-threaded over fixed contiguous chunks; bit-identical for any `threads` >= 1.
+void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
+                                     std::vector<Eigen::Matrix3d>& covs, int threads = 1);
+
+}  // namespace locus

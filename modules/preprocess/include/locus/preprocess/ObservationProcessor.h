@@ -1,0 +1,98 @@
+#pragma once
+#include <locus/common/PointCloud.h>
+#include <locus/preprocess/AdaptiveVoxelFilter.h>
+#include <locus/preprocess/NormalEstimator.h>
+#include <locus/preprocess/RangeFilter.h>
+
+#include <Eigen/Core>
+#include <cstddef>
+
+namespace mrpt::obs
+{
+class CObservation;
+}
+
+namespace locus
+{
+/// Parameters of ObservationProcessor: one plain struct per step.
+struct ObservationProcessorParams
+{
+    RangeFilterParams range;
+    AdaptiveVoxelFilterParams voxel;
+    NormalEstimatorParams normals;
+    bool compute_normals = true;  ///< false: the output carries no normals
+};
+
+/// Counters and timings of the last processed observation.
+struct PreprocessStats
+{
+    std::size_t points_in = 0;           ///< points extracted from the observation (sensor frame)
+    std::size_t after_range = 0;         ///< after the range filter
+    std::size_t after_voxel = 0;         ///< after the adaptive voxel filter (= output size)
+    std::size_t degenerate_normals = 0;  ///< points whose normal could not be estimated
+    double leaf_size = 0;                ///< [m] voxel leaf used for this scan
+    double next_leaf_size = 0;           ///< [m] leaf the next scan starts with
+    int voxel_passes = 0;                ///< voxel passes used for this scan
+    // Wall-clock times in milliseconds.
+    double t_extract_ms = 0, t_range_ms = 0, t_transform_ms = 0, t_voxel_ms = 0, t_normals_ms = 0,
+           t_total_ms = 0;
+};
+
+/// Turns one MRPT observation into the registration scan in the BODY (robot) frame
+/// (LOCUS 2.0 steps 1, 4, 5): extract the points in the sensor frame -> RangeFilter ->
+/// transform by obs.sensorPose -> AdaptiveVoxelFilter -> NormalEstimator (viewpoint = sensor
+/// origin in the body frame). Internal buffers are reused across scans; one instance per lidar
+/// stream (the voxel controller keeps state between scans).
+///
+/// Supported observations (points in the sensor frame):
+///  - mrpt::obs::CObservationPointCloud (lives in mrpt-maps): any CPointsMap; intensity when it is
+///  a
+///    CPointsMapXYZI. Externally stored clouds are load()ed and unload()ed again afterwards.
+///  - mrpt::obs::CObservationVelodyneScan: its point_cloud if populated (intensity 0..255, time if
+///    its timestamp vector is filled), otherwise generated from the raw packets (with per-point
+///    time) on an internal copy, so the caller's observation is not modified.
+///  - mrpt::obs::CObservation3DRangeScan: points3D_* if hasPoints3D, otherwise the range image
+///    unprojected with MRPT's unprojectInto (on an internal copy).
+///  - mrpt::obs::CObservation2DRangeScan: valid rays at getScanAngle(i) in the sensor XY plane.
+/// Per-point time is in seconds relative to obs.timestamp.
+class ObservationProcessor
+{
+   public:
+    /// Throws locus::Error on invalid parameters.
+    explicit ObservationProcessor(const ObservationProcessorParams& params = {});
+
+    /// Returns false (and leaves outBody empty) if the observation type carries no points (IMU,
+    /// odometry, ...). Returns true for a supported type even if the scan is empty or every point
+    /// was filtered out (outBody then is empty).
+    bool process(const mrpt::obs::CObservation& obs, PointCloud& outBody);
+
+    /// Steps 4-5 only, for a cloud already range-filtered and in the body frame (e.g. merged
+    /// lidars): voxel filter + normals with the given viewpoint. `bodyCloud` and `outBody` may
+    /// alias.
+    void processBodyCloud(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint,
+                          PointCloud& outBody);
+
+    /// Extracts the points of `obs` in its SENSOR frame into `sensorFrame` (cleared first; no
+    /// filtering besides what the driver does). Returns false if the type carries no points.
+    /// Thread-safe (per-thread scratch buffers).
+    static bool extractSensorPoints(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame);
+
+    const PreprocessStats& lastStats() const { return stats_; }
+    const ObservationProcessorParams& params() const { return params_; }
+    const AdaptiveVoxelFilter& voxelFilter() const { return voxel_; }
+    const NormalEstimator& normalEstimator() const { return normals_; }
+    /// Restarts the adaptive voxel controller (e.g. at the start of a new sequence).
+    void reset() { voxel_.reset(); }
+
+   private:
+    void bodySteps(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint, PointCloud& out);
+
+    ObservationProcessorParams params_;
+    RangeFilter range_;
+    AdaptiveVoxelFilter voxel_;
+    NormalEstimator normals_;
+    PointCloud sensor_;
+    PreprocessStats stats_;
+};
+
+}  // namespace locus

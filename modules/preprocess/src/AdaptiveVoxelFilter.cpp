@@ -1,0 +1,266 @@
+#include <locus/common/Error.h>
+#include <locus/preprocess/AdaptiveVoxelFilter.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <utility>
+
+namespace locus
+{
+namespace
+{
+void require(bool ok, const std::string& what)
+{
+    if (!ok) throw Error("AdaptiveVoxelFilter: " + what);
+}
+bool finite3(float a, float b, float c)
+{
+    return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
+}
+// floor(v * inv) as a 64-bit cell index, saturated far outside any physical extent.
+std::int64_t cellOf(float v, double inv)
+{
+    constexpr double kLim = 4.0e18;
+    const double c = std::floor(double(v) * inv);
+    return std::int64_t(std::clamp(c, -kLim, kLim));
+}
+}  // namespace
+
+AdaptiveVoxelFilter::AdaptiveVoxelFilter(const AdaptiveVoxelFilterParams& p) : params_(p)
+{
+    require(p.n_desired >= 1, "n_desired must be >= 1, got " + std::to_string(p.n_desired));
+    require(std::isfinite(p.min_leaf) && p.min_leaf > 0,
+            "min_leaf must be > 0, got " + std::to_string(p.min_leaf));
+    require(std::isfinite(p.max_leaf) && p.max_leaf >= p.min_leaf,
+            "max_leaf must be >= min_leaf, got " + std::to_string(p.max_leaf));
+    require(std::isfinite(p.initial_leaf) && p.initial_leaf >= p.min_leaf &&
+                p.initial_leaf <= p.max_leaf,
+            "initial_leaf must be in [min_leaf, max_leaf], got " + std::to_string(p.initial_leaf));
+    require(std::isfinite(p.gain) && p.gain > 0, "gain must be > 0, got " + std::to_string(p.gain));
+    require(p.max_passes >= 1, "max_passes must be >= 1, got " + std::to_string(p.max_passes));
+    require(std::isfinite(p.tolerance) && p.tolerance >= 0,
+            "tolerance must be >= 0, got " + std::to_string(p.tolerance));
+    reset();
+}
+
+void AdaptiveVoxelFilter::reset()
+{
+    leaf_ = nextLeaf_ = params_.initial_leaf;
+    passes_ = 0;
+}
+
+double AdaptiveVoxelFilter::updatedLeaf(double leaf, std::size_t count) const
+{
+    if (count == 0) return leaf;
+    // LOCUS 2.0: d_{t+1} = d_t * N / N_desired; generalised with an exponent (see header).
+    const double ratio = double(count) / double(params_.n_desired);
+    const double d = params_.gain == 1.0 ? leaf * ratio : leaf * std::pow(ratio, params_.gain);
+    return std::clamp(d, params_.min_leaf, params_.max_leaf);
+}
+
+std::size_t AdaptiveVoxelFilter::filter(const PointCloud& in, PointCloud& out)
+{
+    in.checkConsistent();
+    const Bounds b = computeBounds(in);
+    double d = nextLeaf_;
+    leaf_ = d;
+    if (b.finite == 0)
+    {
+        out.clear();
+        passes_ = 0;
+        return 0;
+    }
+    std::size_t n = voxelizeChecked(in, d, b, out);
+    passes_ = 1;
+    if (!params_.adaptive) return n;
+
+    const double nd = double(params_.n_desired);
+    while (passes_ < params_.max_passes && std::abs(double(n) - nd) > params_.tolerance * nd)
+    {
+        const double d2 = updatedLeaf(d, n);
+        if (d2 == d) break;  // clamped at a limit: another pass would give the same result
+        d = d2;
+        n = voxelizeChecked(in, d, b, out);
+        passes_++;
+    }
+    leaf_ = d;
+    nextLeaf_ = updatedLeaf(d, n);
+    return n;
+}
+
+std::size_t AdaptiveVoxelFilter::voxelize(const PointCloud& in, double leaf, PointCloud& out)
+{
+    require(std::isfinite(leaf) && leaf > 0, "leaf must be > 0, got " + std::to_string(leaf));
+    in.checkConsistent();
+    return voxelizeChecked(in, leaf, computeBounds(in), out);
+}
+
+std::size_t AdaptiveVoxelFilter::voxelizeChecked(const PointCloud& in, double leaf, const Bounds& b,
+                                                 PointCloud& out)
+{
+    if (&in != &out) return voxelizeInto(in, leaf, b, out);
+    const std::size_t n = voxelizeInto(in, leaf, b, scratch_);
+    std::swap(out, scratch_);
+    return n;
+}
+
+AdaptiveVoxelFilter::Bounds AdaptiveVoxelFilter::computeBounds(const PointCloud& in)
+{
+    Bounds b;
+    float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < in.size(); i++)
+    {
+        const float p[3] = {in.x[i], in.y[i], in.z[i]};
+        if (!finite3(p[0], p[1], p[2])) continue;
+        for (int a = 0; a < 3; a++)
+        {
+            if (b.finite == 0 || p[a] < lo[a]) lo[a] = p[a];
+            if (b.finite == 0 || p[a] > hi[a]) hi[a] = p[a];
+        }
+        b.finite++;
+    }
+    for (int a = 0; a < 3; a++)
+    {
+        b.min[a] = lo[a];
+        b.max[a] = hi[a];
+    }
+    return b;
+}
+
+std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf, const Bounds& b,
+                                              PointCloud& out)
+{
+    out.clear();
+    if (b.finite == 0) return 0;
+    const double inv = 1.0 / leaf;
+    const std::size_t n = in.size();
+
+    // Cell index ranges; floor(v * inv) is monotonic in v, so every finite point falls inside.
+    std::int64_t c0[3], dims[3];
+    double cells = 1;
+    for (int a = 0; a < 3; a++)
+    {
+        c0[a] = cellOf(b.min[a], inv);
+        dims[a] = cellOf(b.max[a], inv) - c0[a] + 1;
+        cells *= double(dims[a]);
+    }
+
+    keys_.resize(b.finite);
+    idx_.resize(b.finite);
+    if (cells < 4.0e18)
+    {
+        // Fast path: linear key = cx + nx * (cy + ny * cz) < 2^62, radix-sorted.
+        const std::uint64_t nx = std::uint64_t(dims[0]), ny = std::uint64_t(dims[1]);
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < n; i++)
+        {
+            const float px = in.x[i], py = in.y[i], pz = in.z[i];
+            if (!finite3(px, py, pz)) continue;
+            const std::uint64_t cx = std::uint64_t(cellOf(px, inv) - c0[0]);
+            const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
+            const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
+            keys_[m] = cx + nx * (cy + ny * cz);
+            idx_[m] = std::uint32_t(i);
+            m++;
+        }
+        sortKeys(nx * ny * std::uint64_t(dims[2]) - 1);
+    }
+    else
+    {
+        sortCellsFallback(in, leaf);
+    }
+
+    // Accumulate runs of equal keys into centroids (double sums, deterministic order).
+    const bool withI = in.hasIntensity(), withT = in.hasTime();
+    const std::size_t m = keys_.size();
+    for (std::size_t i = 0; i < m;)
+    {
+        const std::uint64_t key = keys_[i];
+        double sx = 0, sy = 0, sz = 0, si = 0, st = 0;
+        std::size_t j = i;
+        for (; j < m && keys_[j] == key; j++)
+        {
+            const std::uint32_t k = idx_[j];
+            sx += in.x[k];
+            sy += in.y[k];
+            sz += in.z[k];
+            if (withI) si += in.intensity[k];
+            if (withT) st += in.time[k];
+        }
+        const double w = 1.0 / double(j - i);
+        out.push_back(float(sx * w), float(sy * w), float(sz * w));
+        if (withI) out.intensity.push_back(float(si * w));
+        if (withT) out.time.push_back(float(st * w));
+        i = j;
+    }
+    return out.size();
+}
+
+void AdaptiveVoxelFilter::sortKeys(std::uint64_t maxKey)
+{
+    // LSD radix sort of (key, index) pairs, 8 bits per pass, only over the bytes that vary.
+    const std::size_t m = keys_.size();
+    int nbytes = 0;
+    while (nbytes < 8 && (maxKey >> (8 * nbytes)) != 0) nbytes++;
+    if (nbytes == 0 || m < 2) return;
+    std::array<std::array<std::uint32_t, 256>, 8> hist{};
+    for (std::size_t i = 0; i < m; i++)
+    {
+        const std::uint64_t k = keys_[i];
+        for (int byte = 0; byte < nbytes; byte++) hist[byte][(k >> (8 * byte)) & 0xFF]++;
+    }
+    keysTmp_.resize(m);
+    idxTmp_.resize(m);
+    for (int byte = 0; byte < nbytes; byte++)
+    {
+        auto& h = hist[byte];
+        if (*std::max_element(h.begin(), h.end()) == m) continue;  // all equal: nothing to do
+        std::uint32_t offset = 0;
+        for (auto& c : h)
+        {
+            const std::uint32_t cnt = c;
+            c = offset;
+            offset += cnt;
+        }
+        const int shift = 8 * byte;
+        for (std::size_t i = 0; i < m; i++)
+        {
+            const std::uint32_t pos = h[(keys_[i] >> shift) & 0xFF]++;
+            keysTmp_[pos] = keys_[i];
+            idxTmp_[pos] = idx_[i];
+        }
+        keys_.swap(keysTmp_);
+        idx_.swap(idxTmp_);
+    }
+}
+
+void AdaptiveVoxelFilter::sortCellsFallback(const PointCloud& in, double leaf)
+{
+    // Extents too large for a 62-bit linear key (e.g. far outliers with a tiny leaf): sort the
+    // cell triples themselves, then replace them by run numbers so the accumulation is shared.
+    const double inv = 1.0 / leaf;
+    cells_.clear();
+    for (std::size_t i = 0; i < in.size(); i++)
+    {
+        const float px = in.x[i], py = in.y[i], pz = in.z[i];
+        if (!finite3(px, py, pz)) continue;
+        cells_.push_back({cellOf(pz, inv), cellOf(py, inv), cellOf(px, inv), std::uint32_t(i)});
+    }
+    std::sort(cells_.begin(), cells_.end(),
+              [](const Cell& a, const Cell& b)
+              { return std::tie(a.cz, a.cy, a.cx, a.idx) < std::tie(b.cz, b.cy, b.cx, b.idx); });
+    std::uint64_t run = 0;
+    for (std::size_t r = 0; r < cells_.size(); r++)
+    {
+        if (r > 0 && (cells_[r].cz != cells_[r - 1].cz || cells_[r].cy != cells_[r - 1].cy ||
+                      cells_[r].cx != cells_[r - 1].cx))
+            run++;
+        keys_[r] = run;
+        idx_[r] = cells_[r].idx;
+    }
+}
+
+}  // namespace locus

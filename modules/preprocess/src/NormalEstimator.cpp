@@ -1,0 +1,187 @@
+#include <locus/common/Error.h>
+#include <locus/preprocess/NormalEstimator.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace locus
+{
+namespace
+{
+/// Middle / largest eigenvalue ratio below which a neighbourhood is collinear (no normal).
+constexpr double kDegenerateRatio = 1e-6;
+
+/// Runs fn(begin, end, chunk) over `threads` fixed contiguous chunks of [0, n). Each point's result
+/// depends only on its own neighbourhood, so the output does not depend on the chunking.
+template <class Fn>
+void forChunks(std::size_t n, int threads, Fn&& fn)
+{
+    const std::size_t t = std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(threads), n));
+    if (t == 1)
+    {
+        fn(std::size_t(0), n, std::size_t(0));
+        return;
+    }
+    std::vector<std::thread> pool;
+    pool.reserve(t - 1);
+    for (std::size_t c = 1; c < t; c++)
+        pool.emplace_back([&fn, n, t, c] { fn(c * n / t, (c + 1) * n / t, c); });
+    fn(std::size_t(0), n / t, std::size_t(0));
+    for (auto& th : pool) th.join();
+}
+
+/// Neighbourhood covariance about its mean (1/n), in double, points taken relative to the first
+/// one for accuracy far from the origin.
+Eigen::Matrix3d covarianceOf(const PointCloud& c, const std::uint32_t* idx, std::size_t n)
+{
+    const Eigen::Vector3d ref = c.pointd(idx[0]);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t j = 0; j < n; j++) mean += c.pointd(idx[j]) - ref;
+    mean /= double(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t j = 0; j < n; j++)
+    {
+        const Eigen::Vector3d d = c.pointd(idx[j]) - ref - mean;
+        cov.noalias() += d * d.transpose();
+    }
+    return cov / double(n);
+}
+
+/// k nearest neighbours of point i, restricted to `radius` when > 0. Returns the count.
+std::size_t neighbours(const PointCloud& c, const KdTree& tree, std::size_t i, std::size_t k,
+                       double radius, std::uint32_t* idx, float* d2)
+{
+    const float q[3] = {c.x[i], c.y[i], c.z[i]};
+    std::size_t n = tree.knn(q, k, idx, d2);
+    if (radius > 0)
+    {
+        // knn results are sorted by distance: keep the prefix inside the radius.
+        const double r2 = radius * radius;
+        std::size_t m = 0;
+        while (m < n && double(d2[m]) <= r2) m++;
+        n = m;
+    }
+    return n;
+}
+
+void requireTree(const PointCloud& cloud, const KdTree& tree, const char* who)
+{
+    if (!cloud.empty() && (tree.cloud() != &cloud || !tree.valid()))
+        throw Error(std::string(who) + ": the k-d tree is not built over this cloud");
+}
+}  // namespace
+
+NormalEstimator::NormalEstimator(const NormalEstimatorParams& p) : params_(p)
+{
+    if (p.k < 3) throw Error("NormalEstimator: k must be >= 3, got " + std::to_string(p.k));
+    if (!std::isfinite(p.radius) || p.radius < 0)
+        throw Error("NormalEstimator: radius must be >= 0, got " + std::to_string(p.radius));
+    if (p.threads < 1)
+        throw Error("NormalEstimator: threads must be >= 1, got " + std::to_string(p.threads));
+}
+
+void NormalEstimator::compute(PointCloud& cloud, const Eigen::Vector3f& viewpoint)
+{
+    if (cloud.empty())
+    {
+        tree_ = KdTree();
+        compute(cloud, tree_, viewpoint);
+        return;
+    }
+    tree_.build(&cloud);
+    compute(cloud, tree_, viewpoint);
+}
+
+void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
+                              const Eigen::Vector3f& viewpoint)
+{
+    cloud.checkConsistent();
+    requireTree(cloud, tree, "NormalEstimator");
+    const std::size_t n = cloud.size();
+    const std::size_t k = std::size_t(params_.k);
+    const bool withCurv = params_.compute_curvature;
+    cloud.nx.resize(n);
+    cloud.ny.resize(n);
+    cloud.nz.resize(n);
+    flags_.assign(n, 0);
+    if (withCurv)
+        curvature_.assign(n, 0.0f);
+    else
+        curvature_.clear();
+    idxBuf_.resize(k * std::size_t(params_.threads));
+    distBuf_.resize(k * std::size_t(params_.threads));
+    const Eigen::Vector3d vp = viewpoint.cast<double>();
+
+    forChunks(n, params_.threads,
+              [&](std::size_t begin, std::size_t end, std::size_t chunk)
+              {
+                  std::uint32_t* idx = idxBuf_.data() + chunk * k;
+                  float* d2 = distBuf_.data() + chunk * k;
+                  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+                  for (std::size_t i = begin; i < end; i++)
+                  {
+                      const Eigen::Vector3d p = cloud.pointd(i);
+                      const Eigen::Vector3d toView = vp - p;
+                      Eigen::Vector3d nrm;
+                      bool ok = false;
+                      const std::size_t m = neighbours(cloud, tree, i, k, params_.radius, idx, d2);
+                      if (m >= 3)
+                      {
+                          es.computeDirect(covarianceOf(cloud, idx, m));
+                          const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+                          if (ev(2) > 0 && ev(1) > kDegenerateRatio * ev(2))
+                          {
+                              nrm = es.eigenvectors().col(0).normalized();
+                              if (nrm.dot(toView) < 0) nrm = -nrm;
+                              ok = nrm.allFinite();
+                              if (ok && withCurv)
+                                  curvature_[i] =
+                                      float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
+                          }
+                      }
+                      if (!ok)
+                      {
+                          const double len = toView.norm();
+                          nrm = len > 0 ? Eigen::Vector3d(toView / len) : Eigen::Vector3d::UnitZ();
+                          flags_[i] = 1;
+                          if (withCurv) curvature_[i] = 0.0f;
+                      }
+                      cloud.nx[i] = float(nrm.x());
+                      cloud.ny[i] = float(nrm.y());
+                      cloud.nz[i] = float(nrm.z());
+                  }
+              });
+    degenerateCount_ = std::size_t(std::count(flags_.begin(), flags_.end(), std::uint8_t(1)));
+}
+
+void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
+                                     std::vector<Eigen::Matrix3d>& covs, int threads)
+{
+    if (k < 3)
+        throw Error("computeNeighbourhoodCovariances: k must be >= 3, got " + std::to_string(k));
+    if (threads < 1)
+        throw Error("computeNeighbourhoodCovariances: threads must be >= 1, got " +
+                    std::to_string(threads));
+    requireTree(cloud, tree, "computeNeighbourhoodCovariances");
+    const std::size_t n = cloud.size(), kk = std::size_t(k);
+    covs.resize(n);
+    std::vector<std::uint32_t> idxBuf(kk * std::size_t(threads));
+    std::vector<float> distBuf(kk * std::size_t(threads));
+    forChunks(n, threads,
+              [&](std::size_t begin, std::size_t end, std::size_t chunk)
+              {
+                  std::uint32_t* idx = idxBuf.data() + chunk * kk;
+                  float* d2 = distBuf.data() + chunk * kk;
+                  for (std::size_t i = begin; i < end; i++)
+                  {
+                      const std::size_t m = neighbours(cloud, tree, i, kk, 0.0, idx, d2);
+                      covs[i] = m >= 3 ? covarianceOf(cloud, idx, m) : Eigen::Matrix3d::Identity();
+                  }
+              });
+}
+
+}  // namespace locus

@@ -1,0 +1,239 @@
+#include <locus/preprocess/ObservationProcessor.h>
+#include <mrpt/maps/CPointsMapXYZI.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservation3DRangeScan.h>
+#include <mrpt/obs/CObservation3DRangeScan_project3D_impl.h>
+#include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/obs/CObservationVelodyneScan.h>
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/system/datetime.h>
+
+#include <chrono>
+#include <limits>
+
+namespace locus
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+template <class V>
+void appendXYZ(const V& xs, const V& ys, const V& zs, std::size_t n, PointCloud& out)
+{
+    out.x.assign(xs.begin(), xs.begin() + std::ptrdiff_t(n));
+    out.y.assign(ys.begin(), ys.begin() + std::ptrdiff_t(n));
+    out.z.assign(zs.begin(), zs.begin() + std::ptrdiff_t(n));
+}
+
+bool extractPointCloud(const mrpt::obs::CObservationPointCloud& obs, PointCloud& out)
+{
+    const bool loadedHere = obs.isExternallyStored() && !obs.pointcloud;
+    if (obs.isExternallyStored()) obs.load();
+    if (obs.pointcloud)
+    {
+        const mrpt::maps::CPointsMap& m = *obs.pointcloud;
+        const std::size_t n = m.size();
+        appendXYZ(m.getPointsBufferRef_x(), m.getPointsBufferRef_y(), m.getPointsBufferRef_z(), n,
+                  out);
+        if (const auto* xyzi = dynamic_cast<const mrpt::maps::CPointsMapXYZI*>(&m))
+        {
+            const auto& in = xyzi->getPointsBufferRef_intensity();
+            if (in.size() == n) out.intensity.assign(in.begin(), in.end());
+        }
+    }
+    if (loadedHere) obs.unload();
+    return true;
+}
+
+/// Receives the points generated from raw Velodyne packets directly into a PointCloud.
+// MRPT's wrapper base has a non-virtual destructor; this sink is never deleted through a base
+// pointer.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnon-virtual-dtor"
+struct VelodyneToCloud final : mrpt::obs::CObservationVelodyneScan::PointCloudStorageWrapper
+{
+    PointCloud* out = nullptr;
+    mrpt::system::TTimeStamp t0;
+    bool withTime = false;
+    void reserve(std::size_t n) override
+    {
+        out->reserve(n);
+        out->intensity.reserve(n);
+        if (withTime) out->time.reserve(n);
+    }
+    void add_point(float px, float py, float pz, uint8_t intensity,
+                   const mrpt::system::TTimeStamp& t, const float /*azimuth*/,
+                   uint16_t /*laser_id*/) override
+    {
+        out->push_back(px, py, pz);
+        out->intensity.push_back(float(intensity));
+        if (withTime) out->time.push_back(float(mrpt::system::timeDifference(t0, t)));
+    }
+};
+#pragma GCC diagnostic pop
+
+bool extractVelodyne(const mrpt::obs::CObservationVelodyneScan& obs, PointCloud& out)
+{
+    const bool validStamp = obs.timestamp != INVALID_TIMESTAMP;
+    const auto& pc = obs.point_cloud;
+    if (pc.size() > 0)
+    {
+        const std::size_t n = pc.size();
+        appendXYZ(pc.x, pc.y, pc.z, n, out);
+        if (pc.intensity.size() == n)
+            out.intensity.assign(pc.intensity.begin(), pc.intensity.end());
+        if (validStamp && pc.timestamp.size() == n)
+        {
+            out.time.resize(n);
+            for (std::size_t i = 0; i < n; i++)
+                out.time[i] = float(mrpt::system::timeDifference(obs.timestamp, pc.timestamp[i]));
+        }
+        return true;
+    }
+    if (obs.scan_packets.empty()) return true;
+    // generatePointCloud() is non-const in MRPT 2.5.8: decode on a reused per-thread copy so the
+    // caller's observation stays untouched. No range limits here (RangeFilter does it); the
+    // sensor's own minRange/maxRange still apply inside MRPT.
+    thread_local mrpt::obs::CObservationVelodyneScan scratch;
+    scratch = obs;
+    scratch.point_cloud.clear();
+    mrpt::obs::CObservationVelodyneScan::TGeneratePointCloudParameters gp;
+    gp.minDistance = 0.0f;
+    gp.maxDistance = std::numeric_limits<float>::max();
+    gp.generatePerPointTimestamp = validStamp;
+    VelodyneToCloud sink;
+    sink.out = &out;
+    sink.t0 = obs.timestamp;
+    sink.withTime = validStamp;
+    scratch.generatePointCloud(sink, gp);
+    if (!out.time.empty() && out.time.size() != out.size()) out.time.clear();
+    return true;
+}
+
+bool extract3DRangeScan(const mrpt::obs::CObservation3DRangeScan& obs, PointCloud& out)
+{
+    obs.load();  // externally stored points / range images
+    if (obs.hasPoints3D)
+    {
+        const std::size_t n =
+            std::min({obs.points3D_x.size(), obs.points3D_y.size(), obs.points3D_z.size()});
+        appendXYZ(obs.points3D_x, obs.points3D_y, obs.points3D_z, n, out);
+        return true;
+    }
+    if (!obs.hasRangeImage || obs.rangeImage.rows() == 0 || obs.rangeImage.cols() == 0) return true;
+    // unprojectInto() takes a non-const observation (it fills caches): use a per-thread copy.
+    thread_local mrpt::obs::CObservation3DRangeScan scratch;
+    thread_local mrpt::maps::CSimplePointsMap pts;
+    scratch = obs;
+    pts.clear();
+    mrpt::obs::T3DPointsProjectionParams pp;
+    pp.takeIntoAccountSensorPoseOnRobot = false;  // sensor frame
+    scratch.unprojectInto(pts, pp);
+    appendXYZ(pts.getPointsBufferRef_x(), pts.getPointsBufferRef_y(), pts.getPointsBufferRef_z(),
+              pts.size(), out);
+    return true;
+}
+
+bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointCloud& out)
+{
+    const std::size_t n = obs.getScanSize();
+    const bool withI = obs.hasIntensity();
+    for (std::size_t i = 0; i < n; i++)
+    {
+        if (!obs.getScanRangeValidity(i)) continue;
+        const double r = obs.getScanRange(i), a = obs.getScanAngle(i);
+        out.push_back(float(r * std::cos(a)), float(r * std::sin(a)), 0.0f);
+        if (withI) out.intensity.push_back(float(obs.getScanIntensity(i)));
+    }
+    return true;
+}
+}  // namespace
+
+ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& params)
+    : params_(params), range_(params.range), voxel_(params.voxel), normals_(params.normals)
+{
+}
+
+bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,
+                                               PointCloud& sensorFrame)
+{
+    sensorFrame.clear();
+    if (const auto* pc = dynamic_cast<const mrpt::obs::CObservationPointCloud*>(&obs))
+        return extractPointCloud(*pc, sensorFrame);
+    if (const auto* v = dynamic_cast<const mrpt::obs::CObservationVelodyneScan*>(&obs))
+        return extractVelodyne(*v, sensorFrame);
+    if (const auto* r3 = dynamic_cast<const mrpt::obs::CObservation3DRangeScan*>(&obs))
+        return extract3DRangeScan(*r3, sensorFrame);
+    if (const auto* r2 = dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs))
+        return extract2DRangeScan(*r2, sensorFrame);
+    return false;
+}
+
+bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointCloud& outBody)
+{
+    const auto t0 = Clock::now();
+    stats_ = PreprocessStats();
+    outBody.clear();
+    if (!extractSensorPoints(obs, sensor_))
+    {
+        stats_.t_total_ms = msSince(t0);
+        return false;
+    }
+    sensor_.checkConsistent();
+    stats_.points_in = sensor_.size();
+    stats_.t_extract_ms = msSince(t0);
+
+    // The range is measured from the sensor origin: filter before the extrinsic transform.
+    auto t = Clock::now();
+    stats_.after_range = range_.filter(sensor_);
+    stats_.t_range_ms = msSince(t);
+
+    t = Clock::now();
+    mrpt::poses::CPose3D sensorPose;
+    obs.getSensorPose(sensorPose);
+    const Eigen::Matrix3d R = sensorPose.getRotationMatrix().asEigen();
+    const Eigen::Vector3d tr(sensorPose.x(), sensorPose.y(), sensorPose.z());
+    transformCloud(sensor_, R, tr, sensor_);
+    stats_.t_transform_ms = msSince(t);
+
+    bodySteps(sensor_, tr.cast<float>(), outBody);
+    stats_.t_total_ms = msSince(t0);
+    return true;
+}
+
+void ObservationProcessor::processBodyCloud(const PointCloud& bodyCloud,
+                                            const Eigen::Vector3f& viewpoint, PointCloud& outBody)
+{
+    const auto t0 = Clock::now();
+    stats_ = PreprocessStats();
+    stats_.points_in = stats_.after_range = bodyCloud.size();
+    bodySteps(bodyCloud, viewpoint, outBody);
+    stats_.t_total_ms = msSince(t0);
+}
+
+void ObservationProcessor::bodySteps(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint,
+                                     PointCloud& outBody)
+{
+    auto t = Clock::now();
+    stats_.after_voxel = voxel_.filter(bodyCloud, outBody);
+    stats_.leaf_size = voxel_.leafSize();
+    stats_.next_leaf_size = voxel_.nextLeafSize();
+    stats_.voxel_passes = voxel_.lastPasses();
+    stats_.t_voxel_ms = msSince(t);
+
+    t = Clock::now();
+    stats_.degenerate_normals = 0;
+    if (params_.compute_normals)
+    {
+        normals_.compute(outBody, viewpoint);
+        stats_.degenerate_normals = normals_.degenerateCount();
+    }
+    stats_.t_normals_ms = msSince(t);
+}
+
+}  // namespace locus
