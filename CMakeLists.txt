@@ -17,7 +17,7 @@ option(LOCUS_WERROR "Treat compiler warnings as errors" OFF)
 option(LOCUS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LOCUS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
-find_package(MRPT 2.5 REQUIRED COMPONENTS maps obs poses system io serialization containers config opengl img gui)
+find_package(MRPT 2.5 REQUIRED COMPONENTS maps obs poses system io serialization containers config opengl img gui tclap)
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)

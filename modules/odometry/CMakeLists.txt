@@ -1,1 +1,6 @@
-# locus::odometry — (in progress)
+# locus::odometry — the LOCUS 2.0 pipeline as one class a robot program links (LidarOdometry):
+# preprocessing -> prior -> scan-to-scan GICP -> scan-to-submap GICP -> keyframes -> sliding map.
+# OdometryParamsYaml.cpp is the only place that reads YAML (validated at the edge).
+locus_add_module(NAME odometry
+  SOURCES src/LidarOdometry.cpp src/OdometryParamsYaml.cpp src/MotionModel.cpp
+  DEPENDS locus::common locus::preprocess locus::registration locus::maps mrpt::obs mrpt::poses)

@@ -13,7 +13,8 @@ TEST(PointCloud, TransformMovesPointsAndRotatesNormals)
     c.nx = {0};
     c.ny = {0};
     c.nz = {1};
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     locus::PointCloud out;
     locus::transformCloud(c, R, Eigen::Vector3d(0, 0, 5), out);
     EXPECT_NEAR(out.x[0], 1.0, 1e-6);
@@ -75,9 +76,11 @@ TEST(ThreadPool, CoversEveryIndexOnceForAnyThreadCount)
         for (std::size_t n : {0u, 10u, 1000u, 12345u})
         {
             std::vector<int> hits(n, 0);
-            pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; i++) hits[i]++;
-            });
+            pool.parallelFor(n,
+                             [&](std::size_t b, std::size_t e)
+                             {
+                                 for (std::size_t i = b; i < e; i++) hits[i]++;
+                             });
             EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), static_cast<long>(n));
         }
     }

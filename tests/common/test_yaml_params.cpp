@@ -8,7 +8,10 @@ using locus::YamlSection;
 
 namespace
 {
-YamlSection sec(const std::string& text) { return YamlSection(locus::parseYamlText(text, "t.yaml"), "t.yaml"); }
+YamlSection sec(const std::string& text)
+{
+    return YamlSection(locus::parseYamlText(text, "t.yaml"), "t.yaml");
+}
 
 std::string errorOf(const std::function<void()>& f)
 {
@@ -40,7 +43,7 @@ TEST(YamlParams, IntegerKeyRejectsFraction)
     // MRPT's as<int>() would silently truncate 0.25 to 0.
     auto s = sec("n: 0.25\n");
     EXPECT_NE(errorOf([&] { s.getInt("n", 1, 1, 100); }).find("key 'n': expected an integer"),
-        std::string::npos);
+              std::string::npos);
 }
 
 TEST(YamlParams, OutOfRangeNamesKeyAndRange)
@@ -63,9 +66,12 @@ TEST(YamlParams, UnknownKeyIsReported)
 TEST(YamlParams, WrongTypes)
 {
     auto s = sec("x: hello\nm: {a: 1}\nb: maybe\n");
-    EXPECT_NE(errorOf([&] { s.getDouble("x", 0, 0, 1); }).find("expected a number"), std::string::npos);
-    EXPECT_NE(errorOf([&] { s.getDouble("m", 0, 0, 1); }).find("expected a scalar"), std::string::npos);
-    EXPECT_NE(errorOf([&] { s.getBool("b", false); }).find("expected true or false"), std::string::npos);
+    EXPECT_NE(errorOf([&] { s.getDouble("x", 0, 0, 1); }).find("expected a number"),
+              std::string::npos);
+    EXPECT_NE(errorOf([&] { s.getDouble("m", 0, 0, 1); }).find("expected a scalar"),
+              std::string::npos);
+    EXPECT_NE(errorOf([&] { s.getBool("b", false); }).find("expected true or false"),
+              std::string::npos);
     EXPECT_NE(errorOf([&] { s.section("x"); }).find("expected a map"), std::string::npos);
 }
 
@@ -75,5 +81,5 @@ TEST(YamlParams, MalformedYamlIsAnError)
     EXPECT_NE(e.find("bad.yaml"), std::string::npos) << e;
     EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
     EXPECT_NE(errorOf([] { locus::loadYamlFile("/nonexistent/p.yaml"); }).find("cannot open"),
-        std::string::npos);
+              std::string::npos);
 }

@@ -28,11 +28,11 @@ void PointCloud::resize(std::size_t n)
 void PointCloud::checkConsistent() const
 {
     const std::size_t n = x.size();
-    auto check = [n](const std::vector<float>& v, const char* name, bool optional) {
+    auto check = [n](const std::vector<float>& v, const char* name, bool optional)
+    {
         if ((optional && v.empty()) || v.size() == n) return;
-        throw Error(
-            std::string("PointCloud: channel '") + name + "' has " + std::to_string(v.size()) +
-            " elements, expected " + std::to_string(n));
+        throw Error(std::string("PointCloud: channel '") + name + "' has " +
+                    std::to_string(v.size()) + " elements, expected " + std::to_string(n));
     };
     check(y, "y", false);
     check(z, "z", false);
@@ -43,8 +43,8 @@ void PointCloud::checkConsistent() const
     check(time, "time", true);
 }
 
-void transformCloud(
-    const PointCloud& in, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, PointCloud& out)
+void transformCloud(const PointCloud& in, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                    PointCloud& out)
 {
     const Eigen::Matrix3f Rf = R.cast<float>();
     const Eigen::Vector3f tf = t.cast<float>();

@@ -26,9 +26,8 @@ Trajectory readTum(const std::string& path)
         double v[8];
         for (int i = 0; i < 8; i++)
             if (!(ss >> v[i]))
-                throw Error(
-                    path + ":" + std::to_string(lineNo) +
-                    ": expected 8 numbers 't tx ty tz qx qy qz qw'");
+                throw Error(path + ":" + std::to_string(lineNo) +
+                            ": expected 8 numbers 't tx ty tz qx qy qz qw'");
         std::string extra;
         if (ss >> extra)
             throw Error(path + ":" + std::to_string(lineNo) + ": more than 8 values on the line");
@@ -37,9 +36,8 @@ Trajectory readTum(const std::string& path)
                 throw Error(path + ":" + std::to_string(lineNo) + ": non-finite value");
         Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
         if (std::abs(q.norm() - 1.0) > 1e-3)
-            throw Error(
-                path + ":" + std::to_string(lineNo) + ": quaternion is not unit (norm " +
-                std::to_string(q.norm()) + ")");
+            throw Error(path + ":" + std::to_string(lineNo) + ": quaternion is not unit (norm " +
+                        std::to_string(q.norm()) + ")");
         StampedPose p;
         p.t = v[0];
         p.T.setIdentity();
@@ -55,9 +53,8 @@ std::string tumLine(const StampedPose& p)
     const Eigen::Quaterniond q(p.T.linear());
     const Eigen::Vector3d t = p.T.translation();
     char buf[256];
-    std::snprintf(
-        buf, sizeof(buf), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f", p.t, t.x(), t.y(), t.z(), q.x(),
-        q.y(), q.z(), q.w());
+    std::snprintf(buf, sizeof(buf), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f", p.t, t.x(), t.y(),
+                  t.z(), q.x(), q.y(), q.z(), q.w());
     return buf;
 }
 

@@ -24,9 +24,9 @@ std::string trim(const std::string& s)
 
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin)
 {
-    // MRPT 2.5.8 workaround: yaml::FromText() does not report libfyaml syntax errors (it prints them
-    // on stderr and returns a partial tree). We capture stderr during the parse and turn any libfyaml
-    // "error:" line into a locus::Error naming the file.
+    // MRPT 2.5.8 workaround: yaml::FromText() does not report libfyaml syntax errors (it prints
+    // them on stderr and returns a partial tree). We capture stderr during the parse and turn any
+    // libfyaml "error:" line into a locus::Error naming the file.
     std::fflush(stderr);
     FILE* capture = std::tmpfile();
     const int savedErr = dup(fileno(stderr));
@@ -113,8 +113,8 @@ const mrpt::containers::yaml::node_t* YamlSection::find(const std::string& key)
     return nullptr;
 }
 
-std::string YamlSection::scalarText(
-    const std::string& key, const mrpt::containers::yaml::node_t& n) const
+std::string YamlSection::scalarText(const std::string& key,
+                                    const mrpt::containers::yaml::node_t& n) const
 {
     if (!n.isScalar()) throw Error(where(key) + ": expected a scalar value, got a " + n.typeName());
     try
@@ -163,9 +163,8 @@ int YamlSection::getInt(const std::string& key, int def, int min, int max)
             throw Error(where(key) + ": expected an integer, got '" + s + "'");
     }
     if (v < min || v > max)
-        throw Error(
-            where(key) + ": value " + std::to_string(v) + " is out of range [" +
-            std::to_string(min) + ", " + std::to_string(max) + "]");
+        throw Error(where(key) + ": value " + std::to_string(v) + " is out of range [" +
+                    std::to_string(min) + ", " + std::to_string(max) + "]");
     return static_cast<int>(v);
 }
 
@@ -186,8 +185,8 @@ std::string YamlSection::getString(const std::string& key, const std::string& de
     return scalarText(key, *n);
 }
 
-std::string YamlSection::getEnum(
-    const std::string& key, const std::string& def, std::initializer_list<const char*> allowed)
+std::string YamlSection::getEnum(const std::string& key, const std::string& def,
+                                 std::initializer_list<const char*> allowed)
 {
     const std::string v = getString(key, def);
     std::string list;

@@ -15,14 +15,17 @@ class KdTree
 {
    public:
     KdTree() = default;
-    explicit KdTree(const PointCloud* cloud, std::size_t leafMaxSize = 10) { build(cloud, leafMaxSize); }
+    explicit KdTree(const PointCloud* cloud, std::size_t leafMaxSize = 10)
+    {
+        build(cloud, leafMaxSize);
+    }
 
     /// (Re)builds the index over `cloud` (O(N log N)).
     void build(const PointCloud* cloud, std::size_t leafMaxSize = 10)
     {
         adaptor_.cloud = cloud;
-        index_ = std::make_unique<Index>(
-            3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(leafMaxSize));
+        index_ = std::make_unique<Index>(3, adaptor_,
+                                         nanoflann::KDTreeSingleIndexAdaptorParams(leafMaxSize));
     }
     bool valid() const { return index_ && adaptor_.cloud && adaptor_.cloud->size() > 0; }
     const PointCloud* cloud() const { return adaptor_.cloud; }
@@ -45,9 +48,8 @@ class KdTree
     }
 
     /// All points within `radius` (sorted by distance), as (index, squared distance) pairs.
-    std::size_t radius(
-        const float* query, float radius,
-        std::vector<std::pair<std::uint32_t, float>>& out) const
+    std::size_t radius(const float* query, float radius,
+                       std::vector<std::pair<std::uint32_t, float>>& out) const
     {
         out.clear();
         if (!valid()) return 0;

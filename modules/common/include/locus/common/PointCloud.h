@@ -6,8 +6,8 @@
 namespace locus
 {
 /// A lidar scan (or map chunk) in structure-of-arrays layout: coordinates in metres, optional unit
-/// normals, intensity and per-point time (seconds relative to the scan timestamp). Optional channels
-/// are either empty or have exactly size() elements.
+/// normals, intensity and per-point time (seconds relative to the scan timestamp). Optional
+/// channels are either empty or have exactly size() elements.
 struct PointCloud
 {
     std::vector<float> x, y, z;
@@ -42,9 +42,10 @@ struct PointCloud
     void checkConsistent() const;
 };
 
-/// out = R * in + t for points, R * n for normals (normals travel with their points; LOCUS 2.0 never
-/// recomputes them, and the original's bug of not rotating them with the prior is avoided here).
-void transformCloud(
-    const PointCloud& in, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, PointCloud& out);
+/// out = R * in + t for points, R * n for normals (normals travel with their points; LOCUS 2.0
+/// never recomputes them, and the original's bug of not rotating them with the prior is avoided
+/// here).
+void transformCloud(const PointCloud& in, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                    PointCloud& out);
 
 }  // namespace locus

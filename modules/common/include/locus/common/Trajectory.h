@@ -20,12 +20,14 @@ struct StampedPose
 using Trajectory = std::vector<StampedPose>;
 
 /// Reads a TUM file (`t tx ty tz qx qy qz qw` per line, '#' comments). Throws locus::Error naming
-/// file:line on a malformed line, a non-unit quaternion (|q| off by more than 1e-3) or a missing file.
+/// file:line on a malformed line, a non-unit quaternion (|q| off by more than 1e-3) or a missing
+/// file.
 Trajectory readTum(const std::string& path);
 /// Writes a whole TUM file atomically (temporary file + rename).
 void writeTum(const std::string& path, const Trajectory& traj);
 
-/// Appends TUM lines one at a time and flushes each, so an interrupted run keeps every pose written.
+/// Appends TUM lines one at a time and flushes each, so an interrupted run keeps every pose
+/// written.
 class TumWriter
 {
    public:

@@ -7,16 +7,17 @@
 
 namespace locus
 {
-/// Loads a YAML file; throws locus::Error naming the file when it is missing, unreadable or malformed.
-/// (Works around MRPT 2.5.8's yaml::FromFile, which only prints libfyaml errors and returns a partial
-/// tree: see YamlParams.cpp.)
+/// Loads a YAML file; throws locus::Error naming the file when it is missing, unreadable or
+/// malformed. (Works around MRPT 2.5.8's yaml::FromFile, which only prints libfyaml errors and
+/// returns a partial tree: see YamlParams.cpp.)
 mrpt::containers::yaml loadYamlFile(const std::string& path);
 /// Same for YAML text; `origin` names the source in error messages.
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin);
 
-/// Validating reader over one YAML map: typed getters with defaults and allowed ranges, and finish()
-/// rejects keys that were never asked for. Every error names "<origin>: <path.to.key>" and the problem.
-/// This is the only place YAML is interpreted; algorithms take typed parameter structs.
+/// Validating reader over one YAML map: typed getters with defaults and allowed ranges, and
+/// finish() rejects keys that were never asked for. Every error names "<origin>: <path.to.key>" and
+/// the problem. This is the only place YAML is interpreted; algorithms take typed parameter
+/// structs.
 class YamlSection
 {
    public:
@@ -27,8 +28,8 @@ class YamlSection
     bool getBool(const std::string& key, bool def);
     std::string getString(const std::string& key, const std::string& def);
     /// A string that must be one of `allowed`.
-    std::string getEnum(
-        const std::string& key, const std::string& def, std::initializer_list<const char*> allowed);
+    std::string getEnum(const std::string& key, const std::string& def,
+                        std::initializer_list<const char*> allowed);
     /// A sub-map (an empty section if the key is absent).
     YamlSection section(const std::string& key);
     bool has(const std::string& key) const;

@@ -1,0 +1,160 @@
+// locus-odometry: batch LOCUS 2.0 lidar odometry over a rawlog.
+//   locus-odometry --rawlog IN.rawlog --params P.yaml --out-tum OUT.tum [--out-stats OUT.csv]
+//                  [--out-map OUT.ply] [--threads N] [--quiet]
+// Streams the rawlog (constant memory), writes the trajectory and stats incrementally (flushed per
+// scan, so an interrupted run keeps every processed scan), and prints a summary. SIGINT/SIGTERM
+// stop the run cleanly after the current scan. Bad input: one line "error: <file/key>: <problem>",
+// exit 1.
+#include <locus/common/CommandLine.h>
+#include <locus/common/Error.h>
+#include <locus/io/RawlogReader.h>
+#include <locus/odometry/LidarOdometry.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <vector>
+
+#include "RunOutputs.h"
+
+namespace
+{
+volatile std::sig_atomic_t gStop = 0;
+void onSignal(int)
+{
+    gStop = 1;
+}
+
+double cpuSeconds()
+{
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+           1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+double peakRssMB()
+{
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_maxrss / 1024.0;
+}
+
+double percentile(std::vector<double> v, double q)
+{
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    const std::size_t i =
+        std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+    return v[i];
+}
+
+int run(int argc, char** argv)
+{
+    TCLAP::CmdLine cmd("locus-odometry: LOCUS 2.0 lidar odometry over an MRPT rawlog", ' ', "0.1");
+    TCLAP::ValueArg<std::string> rawlogArg("", "rawlog", "input rawlog (plain or gz)", true, "",
+                                           "IN.rawlog", cmd);
+    TCLAP::ValueArg<std::string> paramsArg(
+        "", "params", "parameter file (YAML), e.g. params/default.yaml", true, "", "P.yaml", cmd);
+    TCLAP::ValueArg<std::string> tumArg("", "out-tum", "output trajectory (TUM, T_world_body)",
+                                        true, "", "OUT.tum", cmd);
+    TCLAP::ValueArg<std::string> statsArg("", "out-stats", "per-scan statistics (CSV)", false, "",
+                                          "OUT.csv", cmd);
+    TCLAP::ValueArg<std::string> mapArg("", "out-map", "final local map (PLY with normals)", false,
+                                        "", "OUT.ply", cmd);
+    TCLAP::ValueArg<int> threadsArg("", "threads", "worker threads (overrides the params file)",
+                                    false, 0, "N", cmd);
+    TCLAP::SwitchArg quietArg("", "quiet", "no progress bar", cmd);
+    locus::OneLineErrorOutput out;
+    cmd.setOutput(&out);
+    if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
+
+    locus::OdometryParams params = locus::loadOdometryParams(paramsArg.getValue());
+    if (threadsArg.isSet())
+    {
+        if (threadsArg.getValue() < 1 || threadsArg.getValue() > 64)
+            throw locus::Error("--threads: must be in [1, 64]");
+        params.threads = threadsArg.getValue();
+    }
+    locus::RawlogReader reader(rawlogArg.getValue());
+    locus::TumWriter tum(tumArg.getValue());
+    std::unique_ptr<locus::StatsCsvWriter> stats;
+    if (statsArg.isSet()) stats = std::make_unique<locus::StatsCsvWriter>(statsArg.getValue());
+    locus::LidarOdometry odom(params);
+
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = cpuSeconds();
+    std::vector<double> ms;
+    std::size_t clouds = 0;
+    mrpt::obs::CObservation::Ptr obs;
+    const bool quiet = quietArg.getValue();
+    while (!gStop && reader.next(obs))
+    {
+        const std::size_t skippedBefore = odom.scansSkipped();
+        const bool posed = odom.process(obs);
+        const bool wasScan = posed || odom.scansSkipped() != skippedBefore;
+        if (!wasScan) continue;
+        clouds++;
+        const locus::ScanStats st = odom.lastStats();
+        if (stats) stats->write(st);
+        if (posed)
+        {
+            tum.write(odom.currentPose());
+            ms.push_back(st.msTotal);
+        }
+        else if (!quiet)
+            std::fprintf(stderr, "\nscan %zu skipped: %s\n", st.index, st.skipReason.c_str());
+        if (!quiet && clouds % 5 == 0)
+        {
+            const double el =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+            std::fprintf(stderr,
+                         "\r[locus-odometry] %zu scans  %.1f scans/s  last %.1f ms  map %zu pts   ",
+                         clouds, clouds / std::max(el, 1e-9), st.msTotal, st.mapPoints);
+        }
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const double cpu = cpuSeconds() - cpu0;
+    if (!quiet) std::fprintf(stderr, "\n");
+    if (gStop)
+        std::fprintf(stderr, "[locus-odometry] interrupted: outputs hold every processed scan\n");
+
+    if (mapArg.isSet())
+    {
+        locus::PointCloud map;
+        odom.localMap().exportPoints(map);
+        locus::writePlyWithNormals(mapArg.getValue(), map);
+    }
+    double mean = 0;
+    for (double v : ms) mean += v;
+    mean = ms.empty() ? 0 : mean / ms.size();
+    std::printf("scans: %zu processed, %zu skipped\n", odom.scansProcessed(), odom.scansSkipped());
+    std::printf("ms per scan: mean %.2f  p95 %.2f  max %.2f\n", mean, percentile(ms, 0.95),
+                ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
+    std::printf("CPU: %.0f %% of one core over %.2f s wall; peak RSS %.1f MB\n",
+                100.0 * cpu / std::max(wall, 1e-9), wall, peakRssMB());
+    std::printf("trajectory: %s\n", tumArg.getValue().c_str());
+    if (statsArg.isSet()) std::printf("stats: %s\n", statsArg.getValue().c_str());
+    if (mapArg.isSet()) std::printf("map: %s\n", mapArg.getValue().c_str());
+    return gStop ? 130 : 0;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    try
+    {
+        return run(argc, argv);
+    }
+    catch (const std::exception& e)
+    {
+        std::cerr << "error: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,27 @@
+#pragma once
+#include <Eigen/Geometry>
+
+namespace locus
+{
+/// Constant-velocity prediction of the body motion between scans: the last relative motion,
+/// scaled on SE(3) (log/exp) by the ratio of the time steps, so uneven scan periods are handled.
+class ConstantVelocityModel
+{
+   public:
+    void reset() { valid_ = false; }
+    /// Records the motion T_prev_cur that took dt seconds.
+    void update(const Eigen::Isometry3d& delta, double dt);
+    /// Predicted T_prev_cur for a step of dt seconds (identity before the first update).
+    Eigen::Isometry3d predict(double dt) const;
+    bool valid() const { return valid_; }
+
+   private:
+    Eigen::Matrix<double, 6, 1> twist_ = Eigen::Matrix<double, 6, 1>::Zero();  // per second
+    bool valid_ = false;
+};
+
+/// SE(3) exponential / logarithm (translation first, then rotation vector).
+Eigen::Matrix<double, 6, 1> logSE3(const Eigen::Isometry3d& T);
+Eigen::Isometry3d expSE3(const Eigen::Matrix<double, 6, 1>& xi);
+
+}  // namespace locus

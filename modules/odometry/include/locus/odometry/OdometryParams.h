@@ -1,0 +1,67 @@
+#pragma once
+#include <locus/maps/LocalMap.h>
+#include <locus/preprocess/ObservationProcessor.h>
+#include <locus/registration/Registration.h>
+
+#include <string>
+
+namespace locus
+{
+/// One registration stage (scan-to-scan or scan-to-submap) with its per-step rejection thresholds.
+struct StageParams
+{
+    bool enabled = true;
+    RegistrationParams registration;
+    double maxTranslation = 1.0;  ///< m: a bigger step than this is rejected (original: 1.0)
+    double maxRotation = 1.0;     ///< rad (original: 1.0)
+};
+
+struct KeyframeParams
+{
+    double translation = 1.0;  ///< m since the last keyframe (LOCUS 2.0 default)
+    double rotation = 0.3;     ///< rad since the last keyframe
+};
+
+/// Detection of a registration that landed in a wrong minimum, and the multi-hypothesis recovery.
+struct RecoveryParams
+{
+    bool enabled = true;
+    /// A scan-to-submap result with an inlier ratio below this is suspicious.
+    double minInlierRatio = 0.6;
+    /// ... or one whose inlier ratio dropped below this fraction of the running median.
+    double relativeInlierDrop = 0.75;
+    /// Yaw hypotheses around the prediction: +-step, +-2 step, ... up to maxYaw (deg).
+    double yawStepDeg = 15.0;
+    double maxYawDeg = 60.0;
+    /// Also try the pure-identity motion as a hypothesis.
+    bool tryIdentity = true;
+};
+
+struct OdometryParams
+{
+    int threads = 1;
+    ObservationProcessorParams preprocess;
+    StageParams scanToScan;
+    StageParams scanToMap;
+    KeyframeParams keyframes;
+    LocalMapParams map;
+    RecoveryParams recovery;
+    /// "constant_velocity" or "none" (identity prior when no sensor prior is available).
+    std::string motionModel = "constant_velocity";
+    /// Scans with fewer points than this after filtering are skipped (pose kept).
+    int minPoints = 100;
+
+    /// Defaults of the LOCUS 2.0 paper/original code (see docs): scan-to-scan 1.0 m / 1e-3 /
+    /// 20 iterations, scan-to-submap epsilon 1e-5 / 20 iterations.
+    static OdometryParams defaults();
+    /// Throws locus::Error naming the field when a value is out of range.
+    void validate() const;
+};
+
+/// Reads and validates a YAML parameter file (every key optional; unknown keys, wrong types and
+/// out-of-range values are errors naming "<file>: key 'a.b'" and the allowed range).
+OdometryParams loadOdometryParams(const std::string& yamlPath);
+/// The same from YAML text (origin names the source in errors).
+OdometryParams parseOdometryParams(const std::string& yamlText, const std::string& origin);
+
+}  // namespace locus

@@ -1,0 +1,152 @@
+// The only place where odometry parameters meet YAML: every key is optional, typed, range-checked,
+// and unknown keys are rejected (MRPT's yaml would silently truncate or ignore them).
+#include <locus/common/Error.h>
+#include <locus/common/YamlParams.h>
+#include <locus/odometry/OdometryParams.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace locus
+{
+OdometryParams OdometryParams::defaults()
+{
+    OdometryParams p;
+    // Scan-to-scan (original: 1.0 m correspondences, epsilon 1e-3, 20 iterations, 1 m / 1 rad).
+    p.scanToScan.registration.maxCorrespondenceDistance = 1.0;
+    p.scanToScan.registration.transformationEpsilon = 1e-3;
+    p.scanToScan.registration.maxIterations = 20;
+    // Scan-to-submap (original: 0.2 m, epsilon 1e-5, 20 iterations). Our map holds voxel
+    // centroids of keyframes, so a wider gate than 0.2 m is needed at coarse leaf sizes.
+    p.scanToMap.registration.maxCorrespondenceDistance = 0.5;
+    p.scanToMap.registration.transformationEpsilon = 1e-5;
+    p.scanToMap.registration.maxIterations = 20;
+    return p;
+}
+
+void OdometryParams::validate() const
+{
+    auto req = [](bool ok, const std::string& what)
+    {
+        if (!ok) throw Error("OdometryParams: " + what);
+    };
+    req(threads >= 1 && threads <= 64, "threads must be in [1, 64]");
+    req(preprocess.voxel.n_desired >= 1, "preprocess.voxel.n_desired must be >= 1");
+    for (const StageParams* s : {&scanToScan, &scanToMap})
+    {
+        req(s->registration.maxCorrespondenceDistance > 0,
+            "max_correspondence_distance must be > 0");
+        req(s->registration.maxIterations >= 1, "max_iterations must be >= 1");
+        req(s->maxTranslation > 0 && s->maxRotation > 0,
+            "max_translation/max_rotation must be > 0");
+    }
+    req(motionModel == "constant_velocity" || motionModel == "none",
+        "motion_model must be constant_velocity or none");
+    req(minPoints >= 6, "min_points must be >= 6");
+}
+
+namespace
+{
+void readRegistration(YamlSection s, StageParams& st)
+{
+    auto& r = st.registration;
+    st.enabled = s.getBool("enabled", st.enabled);
+    r.residual = residualTypeFromString(
+        s.getEnum("residual", toString(r.residual), {"normal_gicp", "gicp", "point_to_plane"}));
+    r.maxCorrespondenceDistance =
+        s.getDouble("max_correspondence_distance", r.maxCorrespondenceDistance, 1e-3, 100.0);
+    r.maxIterations = s.getInt("max_iterations", r.maxIterations, 1, 1000);
+    r.solverIterations = s.getInt("solver_iterations", r.solverIterations, 1, 100);
+    r.transformationEpsilon =
+        s.getDouble("transformation_epsilon", r.transformationEpsilon, 1e-12, 1.0);
+    r.covarianceEpsilon = s.getDouble("covariance_epsilon", r.covarianceEpsilon, 1e-9, 1.0);
+    const char* lossName[] = {"none", "huber", "cauchy", "geman_mcclure"};
+    r.robustLoss =
+        robustLossFromString(s.getEnum("robust_loss", lossName[static_cast<int>(r.robustLoss)],
+                                       {"none", "huber", "cauchy", "geman_mcclure"}));
+    r.robustScale = s.getDouble("robust_scale", r.robustScale, 1e-6, 1e6);
+    r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
+    st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);
+    st.maxRotation = s.getDouble("max_rotation", st.maxRotation, 1e-3, M_PI);
+    s.finish();
+}
+}  // namespace
+
+OdometryParams parseOdometryParams(const std::string& text, const std::string& origin)
+{
+    OdometryParams p = OdometryParams::defaults();
+    YamlSection top(parseYamlText(text, origin), origin);
+    p.threads = top.getInt("threads", p.threads, 1, 64);
+    p.motionModel = top.getEnum("motion_model", p.motionModel, {"constant_velocity", "none"});
+    p.minPoints = top.getInt("min_points", p.minPoints, 6, 10000000);
+    {
+        auto s = top.section("preprocess");
+        auto& pp = p.preprocess;
+        pp.range.min_range = s.getDouble("min_range", pp.range.min_range, 0.0, 1000.0);
+        pp.range.max_range = s.getDouble("max_range", pp.range.max_range, 0.01, 10000.0);
+        if (pp.range.max_range <= pp.range.min_range)
+            throw Error(s.where("max_range") + ": must be greater than min_range");
+        auto v = s.section("voxel");
+        pp.voxel.n_desired = v.getInt("n_desired", pp.voxel.n_desired, 10, 10000000);
+        pp.voxel.initial_leaf = v.getDouble("initial_leaf", pp.voxel.initial_leaf, 1e-4, 100.0);
+        pp.voxel.min_leaf = v.getDouble("min_leaf", pp.voxel.min_leaf, 1e-4, 100.0);
+        pp.voxel.max_leaf = v.getDouble("max_leaf", pp.voxel.max_leaf, 1e-4, 100.0);
+        if (pp.voxel.max_leaf < pp.voxel.min_leaf)
+            throw Error(v.where("max_leaf") + ": must be >= min_leaf");
+        pp.voxel.adaptive = v.getBool("adaptive", pp.voxel.adaptive);
+        pp.voxel.gain = v.getDouble("gain", pp.voxel.gain, 0.01, 2.0);
+        pp.voxel.max_passes = v.getInt("max_passes", pp.voxel.max_passes, 1, 10);
+        pp.voxel.tolerance = v.getDouble("tolerance", pp.voxel.tolerance, 0.0, 1.0);
+        v.finish();
+        auto n = s.section("normals");
+        pp.normals.k = n.getInt("k", pp.normals.k, 3, 200);
+        pp.normals.radius = n.getDouble("radius", pp.normals.radius, 0.0, 100.0);
+        n.finish();
+        s.finish();
+    }
+    readRegistration(top.section("scan_to_scan"), p.scanToScan);
+    readRegistration(top.section("scan_to_map"), p.scanToMap);
+    {
+        auto s = top.section("keyframes");
+        p.keyframes.translation = s.getDouble("translation", p.keyframes.translation, 0.0, 1000.0);
+        p.keyframes.rotation = s.getDouble("rotation", p.keyframes.rotation, 0.0, M_PI);
+        s.finish();
+    }
+    {
+        auto s = top.section("map");
+        p.map.type = s.getEnum("type", p.map.type, {"double_buffered"});
+        p.map.windowHalfSize = s.getDouble("window_half_size", p.map.windowHalfSize, 1.0, 1e5);
+        p.map.recenterDistance = s.getDouble("recenter_distance", p.map.recenterDistance, 0.1, 1e5);
+        if (p.map.recenterDistance > p.map.windowHalfSize)
+            throw Error(s.where("recenter_distance") + ": must be <= window_half_size");
+        p.map.voxelLeaf = s.getDouble("voxel_leaf", p.map.voxelLeaf, 0.0, 10.0);
+        p.map.deterministic = s.getBool("deterministic", p.map.deterministic);
+        s.finish();
+    }
+    {
+        auto s = top.section("recovery");
+        auto& r = p.recovery;
+        r.enabled = s.getBool("enabled", r.enabled);
+        r.minInlierRatio = s.getDouble("min_inlier_ratio", r.minInlierRatio, 0.0, 1.0);
+        r.relativeInlierDrop = s.getDouble("relative_inlier_drop", r.relativeInlierDrop, 0.0, 1.0);
+        r.yawStepDeg = s.getDouble("yaw_step_deg", r.yawStepDeg, 0.0, 180.0);
+        r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
+        r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
+        s.finish();
+    }
+    top.finish();
+    p.validate();
+    return p;
+}
+
+OdometryParams loadOdometryParams(const std::string& path)
+{
+    std::ifstream f(path);
+    if (!f) throw Error(path + ": cannot open parameter file");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return parseOdometryParams(ss.str(), path);
+}
+
+}  // namespace locus
