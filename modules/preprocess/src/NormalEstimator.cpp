@@ -1,11 +1,12 @@
 #include <locus/common/Error.h>
+#include <locus/common/ThreadPool.h>
 #include <locus/preprocess/NormalEstimator.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 namespace locus
@@ -14,25 +15,6 @@ namespace
 {
 /// Middle / largest eigenvalue ratio below which a neighbourhood is collinear (no normal).
 constexpr double kDegenerateRatio = 1e-6;
-
-/// Runs fn(begin, end, chunk) over `threads` fixed contiguous chunks of [0, n). Each point's result
-/// depends only on its own neighbourhood, so the output does not depend on the chunking.
-template <class Fn>
-void forChunks(std::size_t n, int threads, Fn&& fn)
-{
-    const std::size_t t = std::max<std::size_t>(1, std::min<std::size_t>(std::size_t(threads), n));
-    if (t == 1)
-    {
-        fn(std::size_t(0), n, std::size_t(0));
-        return;
-    }
-    std::vector<std::thread> pool;
-    pool.reserve(t - 1);
-    for (std::size_t c = 1; c < t; c++)
-        pool.emplace_back([&fn, n, t, c] { fn(c * n / t, (c + 1) * n / t, c); });
-    fn(std::size_t(0), n / t, std::size_t(0));
-    for (auto& th : pool) th.join();
-}
 
 /// Neighbourhood covariance about its mean (1/n), in double, points taken relative to the first
 /// one for accuracy far from the origin.
@@ -75,6 +57,10 @@ void requireTree(const PointCloud& cloud, const KdTree& tree, const char* who)
 }
 }  // namespace
 
+NormalEstimator::~NormalEstimator() = default;
+NormalEstimator::NormalEstimator(NormalEstimator&&) noexcept = default;
+NormalEstimator& NormalEstimator::operator=(NormalEstimator&&) noexcept = default;
+
 NormalEstimator::NormalEstimator(const NormalEstimatorParams& p) : params_(p)
 {
     if (p.k < 3) throw Error("NormalEstimator: k must be >= 3, got " + std::to_string(p.k));
@@ -82,6 +68,7 @@ NormalEstimator::NormalEstimator(const NormalEstimatorParams& p) : params_(p)
         throw Error("NormalEstimator: radius must be >= 0, got " + std::to_string(p.radius));
     if (p.threads < 1)
         throw Error("NormalEstimator: threads must be >= 1, got " + std::to_string(p.threads));
+    pool_ = std::make_unique<ThreadPool>(p.threads);
 }
 
 void NormalEstimator::compute(PointCloud& cloud, const Eigen::Vector3f& viewpoint)
@@ -112,49 +99,51 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
         curvature_.assign(n, 0.0f);
     else
         curvature_.clear();
-    idxBuf_.resize(k * std::size_t(params_.threads));
-    distBuf_.resize(k * std::size_t(params_.threads));
     const Eigen::Vector3d vp = viewpoint.cast<double>();
 
-    forChunks(n, params_.threads,
-              [&](std::size_t begin, std::size_t end, std::size_t chunk)
-              {
-                  std::uint32_t* idx = idxBuf_.data() + chunk * k;
-                  float* d2 = distBuf_.data() + chunk * k;
-                  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-                  for (std::size_t i = begin; i < end; i++)
-                  {
-                      const Eigen::Vector3d p = cloud.pointd(i);
-                      const Eigen::Vector3d toView = vp - p;
-                      Eigen::Vector3d nrm;
-                      bool ok = false;
-                      const std::size_t m = neighbours(cloud, tree, i, k, params_.radius, idx, d2);
-                      if (m >= 3)
-                      {
-                          es.computeDirect(covarianceOf(cloud, idx, m));
-                          const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-                          if (ev(2) > 0 && ev(1) > kDegenerateRatio * ev(2))
-                          {
-                              nrm = es.eigenvectors().col(0).normalized();
-                              if (nrm.dot(toView) < 0) nrm = -nrm;
-                              ok = nrm.allFinite();
-                              if (ok && withCurv)
-                                  curvature_[i] =
-                                      float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
-                          }
-                      }
-                      if (!ok)
-                      {
-                          const double len = toView.norm();
-                          nrm = len > 0 ? Eigen::Vector3d(toView / len) : Eigen::Vector3d::UnitZ();
-                          flags_[i] = 1;
-                          if (withCurv) curvature_[i] = 0.0f;
-                      }
-                      cloud.nx[i] = float(nrm.x());
-                      cloud.ny[i] = float(nrm.y());
-                      cloud.nz[i] = float(nrm.z());
-                  }
-              });
+    // Fixed contiguous chunks; each point's result depends only on its own neighbourhood, so the
+    // output is bit-identical for any thread count.
+    pool_->parallelFor(
+        n,
+        [&](std::size_t begin, std::size_t end)
+        {
+            std::vector<std::uint32_t> idxBuf(k);  // one small buffer per chunk
+            std::vector<float> distBuf(k);
+            std::uint32_t* idx = idxBuf.data();
+            float* d2 = distBuf.data();
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+            for (std::size_t i = begin; i < end; i++)
+            {
+                const Eigen::Vector3d p = cloud.pointd(i);
+                const Eigen::Vector3d toView = vp - p;
+                Eigen::Vector3d nrm;
+                bool ok = false;
+                const std::size_t m = neighbours(cloud, tree, i, k, params_.radius, idx, d2);
+                if (m >= 3)
+                {
+                    es.computeDirect(covarianceOf(cloud, idx, m));
+                    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+                    if (ev(2) > 0 && ev(1) > kDegenerateRatio * ev(2))
+                    {
+                        nrm = es.eigenvectors().col(0).normalized();
+                        if (nrm.dot(toView) < 0) nrm = -nrm;
+                        ok = nrm.allFinite();
+                        if (ok && withCurv)
+                            curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
+                    }
+                }
+                if (!ok)
+                {
+                    const double len = toView.norm();
+                    nrm = len > 0 ? Eigen::Vector3d(toView / len) : Eigen::Vector3d::UnitZ();
+                    flags_[i] = 1;
+                    if (withCurv) curvature_[i] = 0.0f;
+                }
+                cloud.nx[i] = float(nrm.x());
+                cloud.ny[i] = float(nrm.y());
+                cloud.nz[i] = float(nrm.z());
+            }
+        });
     degenerateCount_ = std::size_t(std::count(flags_.begin(), flags_.end(), std::uint8_t(1)));
 }
 
@@ -169,19 +158,21 @@ void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree
     requireTree(cloud, tree, "computeNeighbourhoodCovariances");
     const std::size_t n = cloud.size(), kk = std::size_t(k);
     covs.resize(n);
-    std::vector<std::uint32_t> idxBuf(kk * std::size_t(threads));
-    std::vector<float> distBuf(kk * std::size_t(threads));
-    forChunks(n, threads,
-              [&](std::size_t begin, std::size_t end, std::size_t chunk)
-              {
-                  std::uint32_t* idx = idxBuf.data() + chunk * kk;
-                  float* d2 = distBuf.data() + chunk * kk;
-                  for (std::size_t i = begin; i < end; i++)
-                  {
-                      const std::size_t m = neighbours(cloud, tree, i, kk, 0.0, idx, d2);
-                      covs[i] = m >= 3 ? covarianceOf(cloud, idx, m) : Eigen::Matrix3d::Identity();
-                  }
-              });
+    ThreadPool pool(threads);
+    pool.parallelFor(n,
+                     [&](std::size_t begin, std::size_t end)
+                     {
+                         std::vector<std::uint32_t> idxBuf(kk);  // one small buffer per chunk
+                         std::vector<float> distBuf(kk);
+                         std::uint32_t* idx = idxBuf.data();
+                         float* d2 = distBuf.data();
+                         for (std::size_t i = begin; i < end; i++)
+                         {
+                             const std::size_t m = neighbours(cloud, tree, i, kk, 0.0, idx, d2);
+                             covs[i] =
+                                 m >= 3 ? covarianceOf(cloud, idx, m) : Eigen::Matrix3d::Identity();
+                         }
+                     });
 }
 
 }  // namespace locus

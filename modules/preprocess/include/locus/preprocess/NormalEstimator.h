@@ -5,16 +5,19 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace locus
 {
+class ThreadPool;
+
 /// Parameters of NormalEstimator (plain values; validated by the constructor).
 struct NormalEstimatorParams
 {
     int k = 20;           ///< neighbours per point (the point itself included), >= 3
     double radius = 0.0;  ///< [m] 0: pure kNN; > 0: the k nearest that are within radius
-    int threads = 1;      ///< worker threads (>= 1); results are bit-identical for any count
+    int threads = 1;      ///< worker threads (>= 1, a persistent pool); bit-identical for any count
     bool compute_curvature = false;  ///< also fill curvature() (surface variation)
 };
 
@@ -30,6 +33,9 @@ class NormalEstimator
    public:
     /// Throws locus::Error on invalid parameters (message names the field).
     explicit NormalEstimator(const NormalEstimatorParams& params = {});
+    ~NormalEstimator();
+    NormalEstimator(NormalEstimator&&) noexcept;
+    NormalEstimator& operator=(NormalEstimator&&) noexcept;
 
     /// Builds an internal k-d tree over `cloud` (see tree()) and fills its normals.
     void compute(PointCloud& cloud, const Eigen::Vector3f& viewpoint);
@@ -54,8 +60,7 @@ class NormalEstimator
     std::vector<std::uint8_t> flags_;
     std::vector<float> curvature_;
     std::size_t degenerateCount_ = 0;
-    std::vector<std::uint32_t> idxBuf_;  // threads * k
-    std::vector<float> distBuf_;         // threads * k
+    std::unique_ptr<ThreadPool> pool_;  // persistent workers (threads - 1 of them)
 };
 
 /// Covariance (1/n normalisation, about the neighbourhood mean, in double) of the k nearest

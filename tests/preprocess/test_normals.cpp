@@ -1,0 +1,237 @@
+#include <gtest/gtest.h>
+#include <locus/common/Error.h>
+#include <locus/preprocess/AdaptiveVoxelFilter.h>
+#include <locus/preprocess/NormalEstimator.h>
+#include <locus/preprocess/RangeFilter.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "locus_test_data.h"
+#include "scan_readers.h"
+
+namespace
+{
+constexpr double kDeg = M_PI / 180.0;
+
+// Points on the plane through `origin` spanned by u, v (a w x w m patch), plus Gaussian noise
+// along the normal.
+locus::PointCloud planePatch(const Eigen::Vector3d& origin, const Eigen::Vector3d& u,
+                             const Eigen::Vector3d& v, int n, double w, double noise, unsigned seed)
+{
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-w / 2, w / 2);
+    std::normal_distribution<double> G(0.0, noise > 0 ? noise : 1.0);
+    const Eigen::Vector3d nrm = u.cross(v).normalized();
+    locus::PointCloud c;
+    for (int i = 0; i < n; i++)
+    {
+        const Eigen::Vector3d p = origin + U(rng) * u + U(rng) * v + (noise > 0 ? G(rng) : 0) * nrm;
+        c.push_back(float(p.x()), float(p.y()), float(p.z()));
+    }
+    return c;
+}
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+{
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) / kDeg;
+}
+}  // namespace
+
+TEST(NormalEstimator, NoisyTiltedPlaneWithinOneDegree)
+{
+    const Eigen::Vector3d u = Eigen::Vector3d(1, 0, 0.3).normalized();
+    const Eigen::Vector3d v = Eigen::Vector3d(0, 1, -0.5).normalized();
+    const Eigen::Vector3d truth = u.cross(v).normalized();
+    locus::PointCloud c = planePatch({5, -3, 1}, u, v, 3000, 6.0, 0.002, 11);
+    locus::NormalEstimator ne;
+    const Eigen::Vector3f vp = (Eigen::Vector3d(5, -3, 1) + 4.0 * truth).cast<float>();
+    ne.compute(c, vp);
+    ASSERT_TRUE(c.hasNormals());
+    EXPECT_EQ(ne.degenerateCount(), 0u);
+    double worst = 0, sum = 0;
+    for (std::size_t i = 0; i < c.size(); i++)
+    {
+        const Eigen::Vector3d n = c.normald(i);
+        EXPECT_NEAR(n.norm(), 1.0, 1e-6);
+        const double a = angleDeg(n, truth);  // oriented towards the viewpoint: same side as truth
+        worst = std::max(worst, a);
+        sum += a;
+    }
+    std::printf("noisy plane: mean error %.3f deg, worst %.3f deg\n", sum / c.size(), worst);
+    EXPECT_LT(worst, 1.0);
+}
+
+TEST(NormalEstimator, AxisAlignedPlanesAreExactAndOrientedToTheViewpoint)
+{
+    // x = 2 (normal along x, n_z = 0: the case the paper's in-plane basis cannot handle).
+    locus::PointCloud wall = planePatch({2, 0, 0}, {0, 1, 0}, {0, 0, 1}, 500, 4.0, 0.0, 3);
+    locus::NormalEstimator ne;
+    ne.compute(wall, Eigen::Vector3f(0, 0, 0));  // viewpoint at x < 2: normal -x
+    for (std::size_t i = 0; i < wall.size(); i++)
+    {
+        EXPECT_NEAR(wall.nx[i], -1.0f, 1e-6);
+        EXPECT_NEAR(wall.ny[i], 0.0f, 1e-6);
+        EXPECT_NEAR(wall.nz[i], 0.0f, 1e-6);
+    }
+    ne.compute(wall, Eigen::Vector3f(10, 0, 0));  // other side: +x
+    for (std::size_t i = 0; i < wall.size(); i++) EXPECT_NEAR(wall.nx[i], 1.0f, 1e-6);
+
+    // z = -1.5 (ground), viewpoint above: n = (0, 0, 1).
+    locus::PointCloud ground = planePatch({0, 0, -1.5}, {1, 0, 0}, {0, 1, 0}, 500, 4.0, 0.0, 4);
+    ne.compute(ground, Eigen::Vector3f(0, 0, 0));
+    EXPECT_EQ(ne.degenerateCount(), 0u);
+    for (std::size_t i = 0; i < ground.size(); i++)
+    {
+        EXPECT_NEAR(ground.nx[i], 0.0f, 1e-6);
+        EXPECT_NEAR(ground.ny[i], 0.0f, 1e-6);
+        EXPECT_NEAR(ground.nz[i], 1.0f, 1e-6);
+    }
+}
+
+TEST(NormalEstimator, TooFewOrDegenerateNeighboursAreFlaggedAndFaceTheViewpoint)
+{
+    locus::NormalEstimator ne;
+    locus::PointCloud two;
+    two.push_back(1, 0, 0);
+    two.push_back(0, 3, 4);
+    ne.compute(two, Eigen::Vector3f(0, 0, 0));
+    EXPECT_EQ(ne.degenerateCount(), 2u);
+    EXPECT_EQ(ne.degenerateFlags()[0], 1);
+    EXPECT_FLOAT_EQ(two.nx[0], -1.0f);
+    EXPECT_FLOAT_EQ(two.ny[1], -0.6f);
+    EXPECT_FLOAT_EQ(two.nz[1], -0.8f);
+
+    locus::PointCloud line;  // collinear points: no normal
+    for (int i = 0; i < 50; i++) line.push_back(0.1f * i, 1.0f, 0.0f);
+    ne.compute(line, Eigen::Vector3f(0, 0, 0));
+    EXPECT_EQ(ne.degenerateCount(), 50u);
+
+    locus::PointCloud empty;
+    EXPECT_NO_THROW(ne.compute(empty, Eigen::Vector3f(0, 0, 0)));
+    EXPECT_EQ(ne.degenerateCount(), 0u);
+}
+
+TEST(NormalEstimator, RadiusLimitsTheNeighbourhood)
+{
+    locus::PointCloud c = planePatch({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 400, 2.0, 0.0, 5);
+    c.push_back(0, 0, 10);  // isolated: its 20 nearest exist but none within 0.5 m
+    locus::NormalEstimatorParams p;
+    p.radius = 0.5;
+    locus::NormalEstimator ne(p);
+    ne.compute(c, Eigen::Vector3f(0, 0, 20));
+    EXPECT_EQ(ne.degenerateCount(), 1u);
+    EXPECT_EQ(ne.degenerateFlags().back(), 1);
+    EXPECT_FLOAT_EQ(c.nz.back(), 1.0f);  // points to the viewpoint
+    locus::NormalEstimator knn;          // radius 0: pure kNN, the isolated point gets a normal
+    knn.compute(c, Eigen::Vector3f(0, 0, 20));
+    EXPECT_EQ(knn.degenerateCount(), 0u);
+}
+
+TEST(NormalEstimator, CurvatureIsZeroOnAPlaneAndLargeInABlob)
+{
+    locus::NormalEstimatorParams p;
+    p.compute_curvature = true;
+    locus::NormalEstimator ne(p);
+    locus::PointCloud plane = planePatch({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 300, 2.0, 0.0, 6);
+    ne.compute(plane, Eigen::Vector3f(0, 0, 5));
+    ASSERT_EQ(ne.curvature().size(), plane.size());
+    for (float k : ne.curvature()) EXPECT_LT(k, 1e-6f);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> U(-1, 1);
+    locus::PointCloud blob;
+    for (int i = 0; i < 300; i++) blob.push_back(U(rng), U(rng), U(rng));
+    ne.compute(blob, Eigen::Vector3f(0, 0, 5));
+    double mean = 0;
+    for (float k : ne.curvature()) mean += k;
+    mean /= blob.size();
+    EXPECT_GT(mean, 0.1);
+    EXPECT_LE(mean, 1.0 / 3.0);
+}
+
+TEST(NormalEstimator, RejectsInvalidParametersAndForeignTrees)
+{
+    EXPECT_THROW(locus::NormalEstimator({2, 0.0, 1, false}), locus::Error);
+    EXPECT_THROW(locus::NormalEstimator({20, -1.0, 1, false}), locus::Error);
+    EXPECT_THROW(locus::NormalEstimator({20, 0.0, 0, false}), locus::Error);
+    locus::PointCloud a = planePatch({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 50, 1.0, 0.0, 7);
+    locus::PointCloud b = a;
+    locus::KdTree treeA(&a);
+    locus::NormalEstimator ne;
+    EXPECT_THROW(ne.compute(b, treeA, Eigen::Vector3f(0, 0, 1)), locus::Error);
+    std::vector<Eigen::Matrix3d> covs;
+    EXPECT_THROW(locus::computeNeighbourhoodCovariances(b, treeA, 20, covs, 1), locus::Error);
+}
+
+TEST(NeighbourhoodCovariances, PlanarNeighbourhoodHasNoSpreadAlongTheNormal)
+{
+    const Eigen::Vector3d u = Eigen::Vector3d(1, 1, 0).normalized();
+    const Eigen::Vector3d v = Eigen::Vector3d(0, 0, 1);
+    const Eigen::Vector3d truth = u.cross(v).normalized();
+    const locus::PointCloud c = planePatch({10, 20, 0}, u, v, 1000, 3.0, 0.0, 8);
+    locus::KdTree tree(&c);
+    std::vector<Eigen::Matrix3d> covs;
+    locus::computeNeighbourhoodCovariances(c, tree, 20, covs, 1);
+    ASSERT_EQ(covs.size(), c.size());
+    for (const auto& C : covs)
+    {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+        const Eigen::Vector3d ev = es.eigenvalues();
+        EXPECT_LT(ev(0), 1e-6 * ev(1));  // float coordinates: ~1e-13 m^2 against ~1e-2 m^2
+        EXPECT_GT(ev(1), 1e-4);
+        EXPECT_NEAR(std::abs(es.eigenvectors().col(0).dot(truth)), 1.0, 1e-6);
+        EXPECT_NEAR((truth.transpose() * C * truth).value(), 0.0, 1e-9);
+    }
+    // Fewer than 3 neighbours: identity.
+    locus::PointCloud two;
+    two.push_back(0, 0, 0);
+    two.push_back(1, 0, 0);
+    locus::KdTree t2(&two);
+    locus::computeNeighbourhoodCovariances(two, t2, 20, covs, 2);
+    ASSERT_EQ(covs.size(), 2u);
+    EXPECT_TRUE(covs[0].isIdentity());
+    EXPECT_THROW(locus::computeNeighbourhoodCovariances(two, t2, 2, covs, 1), locus::Error);
+}
+
+TEST(NormalEstimator, BitIdenticalForOneAndTwoThreadsOnARealScan)
+{
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
+    locus::PointCloud scan = locus::test::readPcdXYZIBinary(
+        locus::test::dataPath("udacity_kitti_raw_hdl64/data_1/0000000000.pcd"));
+    locus::RangeFilter().filter(scan);
+    locus::AdaptiveVoxelFilterParams vp;
+    vp.n_desired = 5000;
+    locus::AdaptiveVoxelFilter vf(vp);
+    locus::PointCloud a;
+    vf.filter(scan, a);
+    ASSERT_GT(a.size(), 4000u);
+    locus::PointCloud b = a, c3 = a;
+    locus::NormalEstimatorParams p1, p2, p3;
+    p1.compute_curvature = p2.compute_curvature = true;
+    p2.threads = 2;
+    p3.threads = 3;
+    locus::NormalEstimator n1(p1), n2(p2), n3(p3);
+    n1.compute(a, Eigen::Vector3f(0, 0, 0));
+    n2.compute(b, Eigen::Vector3f(0, 0, 0));
+    n3.compute(c3, Eigen::Vector3f(0, 0, 0));
+    EXPECT_EQ(n1.degenerateCount(), n2.degenerateCount());
+    std::printf("HDL-64E voxelised to %zu points: %zu degenerate normals\n", a.size(),
+                n1.degenerateCount());
+    for (std::size_t i = 0; i < a.size(); i++)
+    {
+        EXPECT_EQ(a.nx[i], b.nx[i]);
+        EXPECT_EQ(a.ny[i], b.ny[i]);
+        EXPECT_EQ(a.nz[i], b.nz[i]);
+        EXPECT_EQ(a.nx[i], c3.nx[i]);
+        EXPECT_EQ(a.nz[i], c3.nz[i]);
+        EXPECT_EQ(n1.curvature()[i], n2.curvature()[i]);
+        // oriented towards the sensor at the origin
+        EXPECT_GE(-(a.normald(i).dot(a.pointd(i))), 0.0);
+    }
+    std::vector<Eigen::Matrix3d> c1, c2;
+    locus::computeNeighbourhoodCovariances(a, n1.tree(), 20, c1, 1);
+    locus::computeNeighbourhoodCovariances(a, n1.tree(), 20, c2, 2);
+    ASSERT_EQ(c1.size(), c2.size());
+    for (std::size_t i = 0; i < c1.size(); i++) EXPECT_TRUE(c1[i] == c2[i]) << i;
+}
