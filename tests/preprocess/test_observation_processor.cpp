@@ -13,6 +13,7 @@
 #include <mrpt/system/datetime.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "locus_test_data.h"
@@ -172,6 +173,70 @@ TEST(ObservationProcessor, VelodynePointCloudWithIntensityAndPerPointTime)
     EXPECT_NEAR(s.time[3], 0.075, 1e-6);
 }
 
+namespace
+{
+// One synthetic VLP-16 data packet (strongest return): 12 blocks, 0.4 deg apart from `rot0`
+// (hundredths of degree), every return at `dist_m` with intensity 77, GPS time `gps_us`.
+// Layout per the MRPT 2.5.8 header (little-endian, packed, 1206 bytes).
+mrpt::obs::CObservationVelodyneScan::TVelodyneRawPacket vlp16Packet(double dist_m, int rot0,
+                                                                    uint32_t gps_us)
+{
+    using V = mrpt::obs::CObservationVelodyneScan;
+    static_assert(sizeof(V::TVelodyneRawPacket) == 1206, "packet layout");
+    unsigned char raw[1206] = {};
+    for (int b = 0; b < 12; b++)
+    {
+        unsigned char* blk = raw + 100 * b;
+        blk[0] = 0xFF;  // header 0xEEFF (upper bank)
+        blk[1] = 0xEE;
+        const uint16_t rot = uint16_t(rot0 + 40 * b);  // hundredths of degree
+        std::memcpy(blk + 2, &rot, 2);
+        for (int r = 0; r < 32; r++)
+        {
+            const uint16_t d = uint16_t(std::lround(dist_m / 0.002));
+            std::memcpy(blk + 4 + 3 * r, &d, 2);
+            blk[4 + 3 * r + 2] = 77;
+        }
+    }
+    std::memcpy(raw + 1200, &gps_us, 4);
+    raw[1204] = 0x37;  // strongest return
+    raw[1205] = 0x22;  // VLP-16
+    V::TVelodyneRawPacket pkt;
+    std::memcpy(&pkt, raw, sizeof raw);
+    return pkt;
+}
+}  // namespace
+
+TEST(ObservationProcessor, VelodyneRawPacketsAreDecodedWithoutTouchingTheObservation)
+{
+    mrpt::obs::CObservationVelodyneScan v;
+    v.timestamp = mrpt::Clock::fromDouble(2000.0);
+    v.calibration = mrpt::obs::VelodyneCalibration::LoadDefaultCalibration("VLP16");
+    ASSERT_FALSE(v.calibration.empty());
+    v.scan_packets.push_back(vlp16Packet(5.0, 1000, 5000));
+    v.scan_packets.push_back(vlp16Packet(5.0, 1480, 6327));  // 1.327 ms later
+    locus::PointCloud s;
+    ASSERT_TRUE(locus::ObservationProcessor::extractSensorPoints(v, s));
+    EXPECT_EQ(v.point_cloud.size(), 0u);  // the caller's observation was not modified
+    std::printf("synthetic VLP-16 packet: %zu points\n", s.size());
+    // MRPT 2.5.8 decodes 16 returns per VLP-16 block (one firing; 384 here), not all 32.
+    ASSERT_GE(s.size(), 24u * 16u);
+    ASSERT_LE(s.size(), 24u * 32u);
+    ASSERT_TRUE(s.hasIntensity());
+    ASSERT_TRUE(s.hasTime());
+    // MRPT 2.5.8 stamps points per PACKET (obs.timestamp + packet GPS time offset), not per firing.
+    std::size_t first = 0, second = 0;
+    for (std::size_t i = 0; i < s.size(); i++)
+    {
+        EXPECT_NEAR(s.pointd(i).norm(), 5.0, 0.05) << i;
+        EXPECT_EQ(s.intensity[i], 77.0f);
+        if (std::abs(s.time[i]) < 1e-6) first++;
+        if (std::abs(s.time[i] - 1.327e-3) < 5e-6) second++;  // Clock::fromDouble rounding
+    }
+    EXPECT_EQ(first, s.size() / 2);
+    EXPECT_EQ(second, s.size() / 2);
+}
+
 TEST(ObservationProcessor, RangeCameraPointsAndDepthImage)
 {
     mrpt::obs::CObservation3DRangeScan withPts;
@@ -269,4 +334,31 @@ TEST(ObservationProcessor, ExternallyStoredKittiBinOfARealScan)
     EXPECT_NEAR(double(st.after_voxel), 3000.0, 300.0);
     EXPECT_EQ(body.size(), st.after_voxel);
     EXPECT_TRUE(body.hasNormals());
+}
+
+TEST(ObservationProcessor, MissingExternalFileIsAOneLineError)
+{
+    auto obs = mrpt::obs::CObservationPointCloud::Create();
+    obs->sensorLabel = "lidar_top";
+    mrpt::io::setLazyLoadPathBase(locus::test::scratchDir("pre_missing_ext"));
+    obs->setAsExternalStorage(
+        "no_such_scan.bin", mrpt::obs::CObservationPointCloud::ExternalStorageFormat::KittiBinFile);
+    obs->pointcloud.reset();
+    locus::PointCloud s;
+    s.push_back(1, 2, 3);
+    try
+    {
+        locus::ObservationProcessor::extractSensorPoints(*obs, s);
+        FAIL() << "expected locus::Error";
+    }
+    catch (const locus::Error& e)
+    {
+        const std::string msg = e.what();
+        std::printf("error: %s\n", msg.c_str());
+        EXPECT_NE(msg.find("CObservationPointCloud"), std::string::npos);
+        EXPECT_NE(msg.find("lidar_top"), std::string::npos);
+        EXPECT_EQ(msg.find('\n'), std::string::npos);
+        EXPECT_NE(msg.find("no_such_scan.bin"), std::string::npos);
+    }
+    EXPECT_TRUE(s.empty());
 }

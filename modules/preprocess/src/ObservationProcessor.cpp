@@ -1,3 +1,4 @@
+#include <locus/common/Error.h>
 #include <locus/preprocess/ObservationProcessor.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -11,6 +12,8 @@
 
 #include <chrono>
 #include <limits>
+#include <sstream>
+#include <string>
 
 namespace locus
 {
@@ -159,8 +162,25 @@ ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& par
 {
 }
 
-bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,
-                                               PointCloud& sensorFrame)
+namespace
+{
+std::string oneLine(const std::string& msg)
+{
+    std::istringstream in(msg);
+    std::string line, first;
+    while (std::getline(in, line))
+    {
+        if (line.rfind("Message:", 0) == 0)
+        {
+            const auto b = line.find_first_not_of(' ', 8);
+            return b == std::string::npos ? std::string() : line.substr(b);
+        }
+        if (first.empty() && !line.empty() && line.rfind("====", 0) != 0) first = line;
+    }
+    return first;
+}
+
+bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
 {
     sensorFrame.clear();
     if (const auto* pc = dynamic_cast<const mrpt::obs::CObservationPointCloud*>(&obs))
@@ -172,6 +192,25 @@ bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& ob
     if (const auto* r2 = dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs))
         return extract2DRangeScan(*r2, sensorFrame);
     return false;
+}
+}  // namespace
+
+bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,
+                                               PointCloud& sensorFrame)
+{
+    try
+    {
+        return extractAny(obs, sensorFrame);
+    }
+    catch (const std::exception& e)
+    {
+        // MRPT errors (e.g. a missing externally stored file) are multi-line with a backtrace:
+        // keep the "Message:" line (or the first line), name the observation class and label.
+        sensorFrame.clear();
+        const std::string what = oneLine(e.what());
+        throw Error(std::string("ObservationProcessor: cannot extract points from ") +
+                    obs.GetRuntimeClass()->className + " '" + obs.sensorLabel + "': " + what);
+    }
 }
 
 bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointCloud& outBody)
