@@ -92,11 +92,7 @@ void DoubleBufferedMap::insert(const PointCloud& pts)
 {
     if (pts.empty()) return;
     std::lock_guard<std::mutex> lk(mtx_);
-    if (!centered_)
-    {
-        center_ = Eigen::Vector3d(pts.x[0], pts.y[0], pts.z[0]);
-        centered_ = true;
-    }
+    centered_ = true;  // without updateRobotPosition() first, the window is centred at the origin
     appendCloud(pending_, pts);
     if (!jobRunning_ && !jobPending_) startRebuildLocked();
 }

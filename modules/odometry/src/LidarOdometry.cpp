@@ -98,9 +98,17 @@ bool LidarOdometry::plausibleStep(const Eigen::Isometry3d& d, const StageParams&
     return d.translation().norm() <= s.maxTranslation && angleOf(d) <= s.maxRotation;
 }
 
+RegistrationParams LidarOdometry::gated(const StageParams& s) const
+{
+    RegistrationParams r = s.registration;
+    r.maxCorrespondenceDistance =
+        std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * stats_.leafSize);
+    return r;
+}
+
 RegistrationResult LidarOdometry::scanToMap(const Eigen::Isometry3d& guess)
 {
-    return registration_.align(scan_, *mapTarget_, guess, params_.scanToMap.registration);
+    return registration_.align(scan_, *mapTarget_, guess, gated(params_.scanToMap));
 }
 
 bool LidarOdometry::looksWrong(const RegistrationResult& r) const
@@ -175,8 +183,8 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         // First scan: it defines the world frame and always goes into the map (keyframe).
         const auto tm = Clock::now();
         transformCloud(scan_, pose_.linear(), pose_.translation(), worldScan_);
-        map_->insert(worldScan_);
         map_->updateRobotPosition(pose_.translation());
+        map_->insert(worldScan_);
         st.msMapUpdate = msSince(tm);
         st.keyframe = true;
         lastKeyframe_ = pose_;
@@ -243,6 +251,7 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         // Keyframe decision (step 9) and map insertion.
         const Eigen::Isometry3d sinceKf = lastKeyframe_.inverse() * pose_;
         const auto tu = Clock::now();
+        map_->updateRobotPosition(pose_.translation());
         if (sinceKf.translation().norm() > params_.keyframes.translation ||
             angleOf(sinceKf) > params_.keyframes.rotation)
         {
@@ -251,7 +260,6 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
             lastKeyframe_ = pose_;
             st.keyframe = true;
         }
-        map_->updateRobotPosition(pose_.translation());
         st.msMapUpdate = msSince(tu);
     }
 

@@ -22,6 +22,7 @@ OdometryParams OdometryParams::defaults()
     p.scanToMap.registration.maxCorrespondenceDistance = 0.5;
     p.scanToMap.registration.transformationEpsilon = 1e-5;
     p.scanToMap.registration.maxIterations = 20;
+    p.scanToMap.gateLeafFactor = 1.0;
     return p;
 }
 
@@ -69,6 +70,7 @@ void readRegistration(YamlSection s, StageParams& st)
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);
     st.maxRotation = s.getDouble("max_rotation", st.maxRotation, 1e-3, M_PI);
+    st.gateLeafFactor = s.getDouble("gate_leaf_factor", st.gateLeafFactor, 0.0, 10.0);
     s.finish();
 }
 }  // namespace

@@ -82,59 +82,91 @@ struct Match
     Eigen::Matrix3d W;
 };
 
-/// The GICP cost sum_i |W_i (b_i - R a_i - t)|^2 as ONE Ceres residual block of 3m residuals over
-/// the 7-number pose [t, q]. Residual rows are computed in parallel over fixed chunks (each row
-/// written by exactly one thread) so the Jacobian, and Ceres's serial reduction of it, do not
-/// depend on the thread count.
-class GicpCost final : public ceres::CostFunction
+using Mat13 = Eigen::Matrix<double, 13, 13>;
+
+/// With correspondences frozen, the GICP cost sum_i |W_i (b_i - R a_i - t)|^2 is an exact quadratic
+/// form theta^T Q theta in theta = [vec(R); t; 1] (13 numbers): with M_i = W_i^T W_i,
+///   Q_RR = sum (a a^T) (x) M,  Q_Rt = sum a (x) M,  Q_R1 = -sum a (x) M b,
+///   Q_tt = sum M,  Q_t1 = -sum M b,  Q_11 = sum b^T M b.
+/// Accumulating Q is O(n) once per outer iteration; Ceres then minimises |U theta(q, t)|^2 with
+/// Q = U^T U (13 residuals), so every Levenberg-Marquardt iteration costs O(1) instead of O(n).
+/// Partial sums are taken over fixed chunks of matches and added in chunk order, so Q (and the
+/// whole result) is bit-identical for any thread count.
+void accumulateQuadraticForm(const std::vector<Match>& matches, ThreadPool& pool,
+                             std::vector<Mat13>& partial, Mat13& Q)
+{
+    constexpr std::size_t kChunk = 256;
+    const std::size_t nChunks = (matches.size() + kChunk - 1) / kChunk;
+    partial.resize(nChunks);
+    pool.parallelFor(nChunks,
+                     [&](std::size_t cb, std::size_t ce)
+                     {
+                         for (std::size_t c = cb; c < ce; c++)
+                         {
+                             Mat13 S = Mat13::Zero();
+                             const std::size_t e = std::min(matches.size(), (c + 1) * kChunk);
+                             for (std::size_t i = c * kChunk; i < e; i++)
+                             {
+                                 const Match& m = matches[i];
+                                 const Eigen::Matrix3d M = m.W.transpose() * m.W;
+                                 const Eigen::Vector3d Mb = M * m.b;
+                                 const Eigen::Vector3d& a = m.a;
+                                 for (int j = 0; j < 3; j++)
+                                 {
+                                     for (int k = j; k < 3; k++)
+                                         S.block<3, 3>(3 * j, 3 * k) += (a[j] * a[k]) * M;
+                                     S.block<3, 3>(3 * j, 9) += a[j] * M;
+                                     S.block<3, 1>(3 * j, 12) -= a[j] * Mb;
+                                 }
+                                 S.block<3, 3>(9, 9) += M;
+                                 S.block<3, 1>(9, 12) -= Mb;
+                                 S(12, 12) += m.b.dot(Mb);
+                             }
+                             partial[c] = S;
+                         }
+                     });
+    Q.setZero();
+    for (const Mat13& S : partial) Q += S;
+    // Only the upper block triangle was accumulated: mirror it.
+    Q.triangularView<Eigen::StrictlyLower>() = Q.transpose().triangularView<Eigen::StrictlyLower>();
+}
+
+/// Ceres cost |U theta(q, t)|^2 over the 7-number pose [t, q] (one residual block, 13 residuals).
+class QuadraticGicpCost final : public ceres::SizedCostFunction<13, 7>
 {
    public:
-    GicpCost(const std::vector<Match>& m, ThreadPool& pool) : matches_(m), pool_(pool)
-    {
-        mutable_parameter_block_sizes()->push_back(7);
-    }
-    void resize() { set_num_residuals(static_cast<int>(3 * matches_.size())); }
+    Eigen::Matrix<double, 13, 13, Eigen::RowMajor> U;
 
     bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override
     {
-        const double* x = params[0];
-        const Eigen::Vector3d t(x[0], x[1], x[2]);
-        const Eigen::Quaterniond q = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
-        const Eigen::Matrix3d R = q.toRotationMatrix();
-        const Eigen::Vector3d v = q.vec();
-        const double w = q.w();
-        double* J = jacobians ? jacobians[0] : nullptr;
-        pool_.parallelFor(
-            matches_.size(),
-            [&](std::size_t begin, std::size_t end)
-            {
-                for (std::size_t i = begin; i < end; i++)
-                {
-                    const Match& m = matches_[i];
-                    const Eigen::Vector3d r = m.W * (m.b - R * m.a - t);
-                    residuals[3 * i + 0] = r.x();
-                    residuals[3 * i + 1] = r.y();
-                    residuals[3 * i + 2] = r.z();
-                    if (!J) continue;
-                    // d(R(q) a)/dq for R(q) a = a + 2w (v x a) + 2 v x (v x a), columns (qx qy qz
-                    // qw).
-                    const Eigen::Vector3d& a = m.a;
-                    Eigen::Matrix<double, 3, 4> dRa;
-                    dRa.leftCols<3>() =
-                        2.0 * (-w * skew(a) + v.dot(a) * Eigen::Matrix3d::Identity() +
-                               v * a.transpose() - 2.0 * a * v.transpose());
-                    dRa.col(3) = 2.0 * v.cross(a);
-                    Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> Ji(J + 21 * i);
-                    Ji.leftCols<3>() = -m.W;
-                    Ji.rightCols<4>() = -m.W * dRa;
-                }
-            });
+        const double* p = params[0];
+        const double x = p[3], y = p[4], z = p[5], w = p[6];
+        Eigen::Matrix<double, 13, 1> theta;
+        // vec(R) column-major, R from the unit quaternion (kept unit by Se3Manifold).
+        theta << 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
+            2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x), 2 * (x * z + w * y),
+            2 * (y * z - w * x), 1 - 2 * (x * x + y * y), p[0], p[1], p[2], 1.0;
+        Eigen::Map<Eigen::Matrix<double, 13, 1>> r(residuals);
+        r = U * theta;
+        if (jacobians && jacobians[0])
+        {
+            // d theta / d [t, q(x y z w)]
+            Eigen::Matrix<double, 13, 7> D = Eigen::Matrix<double, 13, 7>::Zero();
+            D.block<3, 3>(9, 0).setIdentity();
+            D.block<9, 4>(0, 3) << 0, -4 * y, -4 * z, 0,  //
+                2 * y, 2 * x, 2 * w, 2 * z,               //
+                2 * z, -2 * w, 2 * x, -2 * y,             //
+                2 * y, 2 * x, -2 * w, -2 * z,             //
+                -4 * x, 0, -4 * z, 0,                     //
+                2 * w, 2 * z, 2 * y, 2 * x,               //
+                2 * z, 2 * w, 2 * x, 2 * y,               //
+                -2 * w, 2 * z, 2 * y, -2 * x,             //
+                -4 * x, -4 * y, 0, 0;
+            Eigen::Map<Eigen::Matrix<double, 13, 7, Eigen::RowMajor>> J(jacobians[0]);
+            J = U * D;
+        }
         return true;
     }
-
-   private:
-    const std::vector<Match>& matches_;
-    ThreadPool& pool_;
 };
 
 double rotationAngle(const Eigen::Matrix3d& R)
@@ -145,15 +177,15 @@ double rotationAngle(const Eigen::Matrix3d& R)
 
 struct Registration::Impl
 {
-    explicit Impl(ThreadPool& pool) : cost(matches, pool) {}
     std::vector<std::int32_t> corr;  // per source point: target index or -1
     std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
     std::vector<Match> matches;      // compacted, in source order
-    GicpCost cost;
+    std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
+    QuadraticGicpCost cost;
     Se3Manifold manifold;
 };
 
-Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>(pool_)) {}
+Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>()) {}
 Registration::~Registration() = default;
 
 RegistrationResult Registration::align(const PointCloud& source, const RegistrationTarget& target,
@@ -254,16 +286,23 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
 
     ceres::Solver::Options opts;
     opts.linear_solver_type = ceres::DENSE_QR;
+    opts.function_tolerance = 1e-12;
+    opts.parameter_tolerance = 1e-12;
     opts.max_num_iterations = p.solverIterations;
     opts.logging_type = ceres::SILENT;
     opts.minimizer_progress_to_stdout = false;
-    opts.num_threads = 1;  // parallelism is inside GicpCost, deterministic
+    opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
 
     for (int it = 0; it < p.maxIterations; it++)
     {
         if (!associate(T)) break;
         res.valid = true;
-        impl_->cost.resize();
+        Mat13 Q;
+        accumulateQuadraticForm(matches, pool_, impl_->partial, Q);
+        // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
+        Eigen::SelfAdjointEigenSolver<Mat13> esQ(Q);
+        impl_->cost.U = esQ.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+                        esQ.eigenvectors().transpose();
         const Eigen::Quaterniond q(T.linear());
         x[0] = T.translation().x();
         x[1] = T.translation().y();

@@ -73,6 +73,7 @@ class LidarOdometry
    private:
     bool processScanLocked(double stamp, std::size_t rawPoints);
     bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s) const;
+    RegistrationParams gated(const StageParams& s) const;
     RegistrationResult scanToMap(const Eigen::Isometry3d& guess);
     bool looksWrong(const RegistrationResult& r) const;
     void recover(const Eigen::Isometry3d& prevPose, const Eigen::Isometry3d& predicted,

@@ -14,6 +14,10 @@ struct StageParams
     RegistrationParams registration;
     double maxTranslation = 1.0;  ///< m: a bigger step than this is rejected (original: 1.0)
     double maxRotation = 1.0;     ///< rad (original: 1.0)
+    /// The correspondence gate used is max(max_correspondence_distance, leafFactor * leaf): map
+    /// points are voxel centroids, so nearest neighbours of a perfectly aligned scan sit up to
+    /// about one leaf apart at coarse leaves (0 disables).
+    double gateLeafFactor = 0.0;
 };
 
 struct KeyframeParams

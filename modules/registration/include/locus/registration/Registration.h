@@ -36,7 +36,7 @@ struct RegistrationParams
     ResidualType residual = ResidualType::NormalGicp;
     double maxCorrespondenceDistance = 1.0;  ///< m
     int maxIterations = 20;                  ///< outer iterations (correspondence updates)
-    int solverIterations = 3;                ///< Ceres Levenberg-Marquardt iterations per outer one
+    int solverIterations = 10;               ///< Ceres Levenberg-Marquardt iterations per outer one
     double transformationEpsilon = 1e-3;     ///< stop when the step is below this (m and rad)
     double covarianceEpsilon = 1e-3;         ///< eps of the GICP covariances (paper: 0.001)
     RobustLoss robustLoss = RobustLoss::None;
