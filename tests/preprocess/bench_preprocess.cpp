@@ -1,5 +1,5 @@
 // Prints ms per step of ObservationProcessor on real scans (1 thread, n_desired 3000).
-// Usage: bench_preprocess [repeats]   (data from LOCUS_DATA_DIR or ../shared/data)
+// Usage: bench_preprocess [repeats] [normal threads]   (data from LOCUS_DATA_DIR or ../shared/data)
 #include <locus/preprocess/ObservationProcessor.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/obs/CObservationPointCloud.h>
@@ -22,7 +22,7 @@ double median(std::vector<double> v)
     return v[v.size() / 2];
 }
 
-void bench(const std::string& name, const locus::PointCloud& scan, int repeats)
+void bench(const std::string& name, const locus::PointCloud& scan, int repeats, int threads)
 {
     auto m = mrpt::maps::CPointsMapXYZI::Create();
     m->resize(scan.size());
@@ -33,7 +33,9 @@ void bench(const std::string& name, const locus::PointCloud& scan, int repeats)
     }
     mrpt::obs::CObservationPointCloud obs;
     obs.pointcloud = m;
-    locus::ObservationProcessor proc;  // defaults: n_desired 3000, 1 thread
+    locus::ObservationProcessorParams params;  // defaults: n_desired 3000
+    params.normals.threads = threads;
+    locus::ObservationProcessor proc(params);
     locus::PointCloud body;
     std::vector<double> ex, rf, tr, vx, nm, tot;
     for (int r = 0; r < repeats; r++)
@@ -53,10 +55,11 @@ void bench(const std::string& name, const locus::PointCloud& scan, int repeats)
         name.c_str(), s.points_in, s.after_range, s.after_voxel, s.leaf_size, s.voxel_passes,
         s.degenerate_normals);
     std::printf(
-        "  median ms over %d scans: extract %.3f  range %.3f  transform %.3f  voxel %.3f "
+        "  median ms over %d scans (%d normal threads): extract %.3f  range %.3f  transform %.3f  "
+        "voxel %.3f "
         "(%.3f/pass)  normals %.3f  total %.3f\n",
-        repeats, median(ex), median(rf), median(tr), median(vx), median(vx) / s.voxel_passes,
-        median(nm), median(tot));
+        repeats, threads, median(ex), median(rf), median(tr), median(vx),
+        median(vx) / s.voxel_passes, median(nm), median(tot));
 
     // Single voxel pass cost at the converged leaf (first-scan style, both passes).
     locus::AdaptiveVoxelFilter vf;
@@ -77,12 +80,13 @@ void bench(const std::string& name, const locus::PointCloud& scan, int repeats)
 int main(int argc, char** argv)
 {
     const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 30;
+    const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 1;
     bench("HDL-64E udacity data_1/0000000000.pcd",
           locus::test::readPcdXYZIBinary(
               locus::test::dataPath("udacity_kitti_raw_hdl64/data_1/0000000000.pcd")),
-          repeats);
+          repeats, threads);
     bench("OS0-64 balm scans/000000.bin",
           locus::test::readKittiBin(locus::test::dataPath("balm_os0_indoor/scans/000000.bin")),
-          repeats);
+          repeats, threads);
     return 0;
 }

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "locus_test_data.h"
@@ -277,6 +279,46 @@ TEST(AdaptiveVoxelFilter, ConvergesOnRealBalmOs0Scan)
 {
     LOCUS_REQUIRE_DATA("balm_os0_indoor/scans/000000.bin");
     checkConvergence("balm_os0_indoor/scans/000000.bin");
+}
+
+// Radix-sorted keys against a std::map reference (cells ordered by z, y, x) on a real scan, at
+// leaves that need 3 to 5 key bytes.
+TEST(AdaptiveVoxelFilter, MatchesAMapBasedReferenceOnARealScan)
+{
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
+    const locus::PointCloud scan =
+        loadRangeFiltered("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
+    locus::AdaptiveVoxelFilter f;
+    locus::PointCloud out;
+    for (const double leaf : {0.05, 0.3, 2.0})
+    {
+        struct Acc
+        {
+            double x = 0, y = 0, z = 0, i = 0;
+            int n = 0;
+        };
+        std::map<std::tuple<std::int64_t, std::int64_t, std::int64_t>, Acc> ref;
+        for (std::size_t k = 0; k < scan.size(); k++)
+        {
+            auto cell = [&](float v) { return std::int64_t(std::floor(double(v) / leaf)); };
+            Acc& a = ref[{cell(scan.z[k]), cell(scan.y[k]), cell(scan.x[k])}];
+            a.x += scan.x[k];
+            a.y += scan.y[k];
+            a.z += scan.z[k];
+            a.i += scan.intensity[k];
+            a.n++;
+        }
+        ASSERT_EQ(f.voxelize(scan, leaf, out), ref.size()) << leaf;
+        std::size_t o = 0;
+        for (const auto& [key, a] : ref)
+        {
+            EXPECT_NEAR(out.x[o], a.x / a.n, 1e-4) << leaf << " " << o;
+            EXPECT_NEAR(out.y[o], a.y / a.n, 1e-4) << leaf << " " << o;
+            EXPECT_NEAR(out.z[o], a.z / a.n, 1e-4) << leaf << " " << o;
+            EXPECT_NEAR(out.intensity[o], a.i / a.n, 1e-5) << leaf << " " << o;
+            o++;
+        }
+    }
 }
 
 // The paper's law (gain 1, one pass) on real scans: each step is exactly d N / N_desired; print

@@ -10,7 +10,9 @@
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/system/datetime.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -26,7 +28,7 @@ double msSince(Clock::time_point t0)
 }
 
 template <class V>
-void appendXYZ(const V& xs, const V& ys, const V& zs, std::size_t n, PointCloud& out)
+void copyXYZ(const V& xs, const V& ys, const V& zs, std::size_t n, PointCloud& out)
 {
     out.x.assign(xs.begin(), xs.begin() + std::ptrdiff_t(n));
     out.y.assign(ys.begin(), ys.begin() + std::ptrdiff_t(n));
@@ -41,8 +43,8 @@ bool extractPointCloud(const mrpt::obs::CObservationPointCloud& obs, PointCloud&
     {
         const mrpt::maps::CPointsMap& m = *obs.pointcloud;
         const std::size_t n = m.size();
-        appendXYZ(m.getPointsBufferRef_x(), m.getPointsBufferRef_y(), m.getPointsBufferRef_z(), n,
-                  out);
+        copyXYZ(m.getPointsBufferRef_x(), m.getPointsBufferRef_y(), m.getPointsBufferRef_z(), n,
+                out);
         if (const auto* xyzi = dynamic_cast<const mrpt::maps::CPointsMapXYZI*>(&m))
         {
             const auto& in = xyzi->getPointsBufferRef_intensity();
@@ -87,7 +89,7 @@ bool extractVelodyne(const mrpt::obs::CObservationVelodyneScan& obs, PointCloud&
     if (pc.size() > 0)
     {
         const std::size_t n = pc.size();
-        appendXYZ(pc.x, pc.y, pc.z, n, out);
+        copyXYZ(pc.x, pc.y, pc.z, n, out);
         if (pc.intensity.size() == n)
             out.intensity.assign(pc.intensity.begin(), pc.intensity.end());
         if (validStamp && pc.timestamp.size() == n)
@@ -125,7 +127,7 @@ bool extract3DRangeScan(const mrpt::obs::CObservation3DRangeScan& obs, PointClou
     {
         const std::size_t n =
             std::min({obs.points3D_x.size(), obs.points3D_y.size(), obs.points3D_z.size()});
-        appendXYZ(obs.points3D_x, obs.points3D_y, obs.points3D_z, n, out);
+        copyXYZ(obs.points3D_x, obs.points3D_y, obs.points3D_z, n, out);
         return true;
     }
     if (!obs.hasRangeImage || obs.rangeImage.rows() == 0 || obs.rangeImage.cols() == 0) return true;
@@ -137,8 +139,8 @@ bool extract3DRangeScan(const mrpt::obs::CObservation3DRangeScan& obs, PointClou
     mrpt::obs::T3DPointsProjectionParams pp;
     pp.takeIntoAccountSensorPoseOnRobot = false;  // sensor frame
     scratch.unprojectInto(pts, pp);
-    appendXYZ(pts.getPointsBufferRef_x(), pts.getPointsBufferRef_y(), pts.getPointsBufferRef_z(),
-              pts.size(), out);
+    copyXYZ(pts.getPointsBufferRef_x(), pts.getPointsBufferRef_y(), pts.getPointsBufferRef_z(),
+            pts.size(), out);
     return true;
 }
 
@@ -155,15 +157,7 @@ bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointClou
     }
     return true;
 }
-}  // namespace
 
-ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& params)
-    : params_(params), range_(params.range), voxel_(params.voxel), normals_(params.normals)
-{
-}
-
-namespace
-{
 std::string oneLine(const std::string& msg)
 {
     std::istringstream in(msg);
@@ -194,6 +188,11 @@ bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
     return false;
 }
 }  // namespace
+
+ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& params)
+    : params_(params), range_(params.range), voxel_(params.voxel), normals_(params.normals)
+{
+}
 
 bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,
                                                PointCloud& sensorFrame)

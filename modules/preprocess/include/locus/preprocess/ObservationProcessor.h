@@ -49,8 +49,10 @@ struct PreprocessStats
 ///  a
 ///    CPointsMapXYZI. Externally stored clouds are load()ed and unload()ed again afterwards.
 ///  - mrpt::obs::CObservationVelodyneScan: its point_cloud if populated (intensity 0..255, time if
-///    its timestamp vector is filled), otherwise generated from the raw packets (with per-point
-///    time) on an internal copy, so the caller's observation is not modified.
+///    its timestamp vector is filled), otherwise decoded from the raw packets (needs its
+///    calibration) on a per-thread copy, so the caller's observation is not modified. MRPT 2.5.8
+///    stamps decoded points per packet (packet GPS time), not per firing, and decodes 16 returns
+///    per VLP-16 block.
 ///  - mrpt::obs::CObservation3DRangeScan: points3D_* if hasPoints3D, otherwise the range image
 ///    unprojected with MRPT's unprojectInto (on an internal copy).
 ///  - mrpt::obs::CObservation2DRangeScan: valid rays at getScanAngle(i) in the sensor XY plane.
