@@ -38,18 +38,16 @@ size_t GzInputStream::Read(void* buffer, size_t count)
     {
         const unsigned chunk = static_cast<unsigned>(std::min<size_t>(count - done, 1u << 30));
         const int r = gzread(gz, out + done, chunk);
+        if (r > 0) done += static_cast<size_t>(r);
+        if (r == static_cast<int>(chunk)) continue;
+        // A short read: the end of the data, a gzip stream cut short (Z_BUF_ERROR), or corrupt
+        // data. zlib hands out everything decodable first, so this is checked only here.
         int errnum = Z_OK;
         const char* msg = gzerror(gz, &errnum);
         if (r < 0 || (errnum != Z_OK && errnum != Z_STREAM_END))
-        {
-            // Z_BUF_ERROR = the gzip stream ends early; the bytes before are still valid.
             error_ = errnum == Z_BUF_ERROR ? std::string("compressed stream is truncated")
                                            : std::string("zlib error: ") + (msg ? msg : "?");
-            if (r > 0) done += static_cast<size_t>(r);
-            break;
-        }
-        if (r == 0) break;  // end of file
-        done += static_cast<size_t>(r);
+        break;
     }
     delivered_ += done;
     if (done < count && done > 0)
