@@ -1,0 +1,98 @@
+#include <gtest/gtest.h>
+#include <locus/common/Error.h>
+#include <locus/odometry/OdometryParams.h>
+
+#include <filesystem>
+#include <functional>
+
+#include "locus_test_data.h"
+
+namespace
+{
+std::string errorOf(const std::string& yaml)
+{
+    try
+    {
+        locus::parseOdometryParams(yaml, "p.yaml");
+    }
+    catch (const locus::Error& e)
+    {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST(OdometryParams, EveryShippedParamsFileLoads)
+{
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(locus::test::sourcePath("params")))
+    {
+        if (e.path().extension() != ".yaml") continue;
+        EXPECT_NO_THROW(locus::loadOdometryParams(e.path().string())) << e.path();
+        n++;
+    }
+    EXPECT_GE(n, 1);
+}
+
+TEST(OdometryParams, DefaultsAreThePapers)
+{
+    const auto p = locus::parseOdometryParams("", "empty.yaml");
+    EXPECT_EQ(p.preprocess.voxel.n_desired, 3000);
+    EXPECT_DOUBLE_EQ(p.preprocess.voxel.initial_leaf, 0.25);
+    EXPECT_EQ(p.preprocess.normals.k, 20);
+    EXPECT_DOUBLE_EQ(p.scanToScan.registration.maxCorrespondenceDistance, 1.0);
+    EXPECT_DOUBLE_EQ(p.scanToScan.registration.transformationEpsilon, 1e-3);
+    EXPECT_DOUBLE_EQ(p.scanToMap.registration.transformationEpsilon, 1e-5);
+    EXPECT_DOUBLE_EQ(p.scanToScan.maxTranslation, 1.0);
+    EXPECT_DOUBLE_EQ(p.keyframes.translation, 1.0);
+    EXPECT_DOUBLE_EQ(p.keyframes.rotation, 0.3);
+    EXPECT_DOUBLE_EQ(p.scanToMap.registration.covarianceEpsilon, 1e-3);
+}
+
+TEST(OdometryParams, ValuesAreRead)
+{
+    const auto p = locus::parseOdometryParams(
+        "threads: 2\npreprocess: {voxel: {n_desired: 5000}}\nscan_to_map: {residual: gicp}\n"
+        "map: {window_half_size: 30, recenter_distance: 10}\n",
+        "p.yaml");
+    EXPECT_EQ(p.threads, 2);
+    EXPECT_EQ(p.preprocess.voxel.n_desired, 5000);
+    EXPECT_EQ(p.scanToMap.registration.residual, locus::ResidualType::ClassicGicp);
+    EXPECT_DOUBLE_EQ(p.map.windowHalfSize, 30.0);
+}
+
+TEST(OdometryParams, BadValuesNameTheKeyAndTheRange)
+{
+    auto e = errorOf("preprocess:\n  voxel:\n    n_desired: 0\n");
+    EXPECT_NE(e.find("p.yaml: key 'preprocess.voxel.n_desired'"), std::string::npos) << e;
+    EXPECT_NE(e.find("out of range [10, 10000000]"), std::string::npos) << e;
+    e = errorOf("scan_to_scan: {max_iterations: twenty}\n");
+    EXPECT_NE(e.find("key 'scan_to_scan.max_iterations': expected an integer"), std::string::npos)
+        << e;
+    e = errorOf("keyframes: {translaton: 1.0}\n");
+    EXPECT_NE(e.find("key 'keyframes.translaton': unknown key"), std::string::npos) << e;
+    e = errorOf("preprocess: {voxel: {initial_leaf: -0.25}}\n");
+    EXPECT_NE(e.find("initial_leaf"), std::string::npos) << e;
+    e = errorOf("scan_to_map: {residual: icp}\n");
+    EXPECT_NE(e.find("not one of {normal_gicp, gicp, point_to_plane}"), std::string::npos) << e;
+    e = errorOf("map: [1, 2]\n");
+    EXPECT_NE(e.find("key 'map': expected a map"), std::string::npos) << e;
+    e = errorOf("threads: 1\n  bad indent: [\n");
+    EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
+    e = errorOf("preprocess: {min_range: 5, max_range: 2}\n");
+    EXPECT_NE(e.find("must be greater than min_range"), std::string::npos) << e;
+}
+
+TEST(OdometryParams, MissingFileIsNamed)
+{
+    try
+    {
+        locus::loadOdometryParams("/nonexistent/x.yaml");
+        FAIL();
+    }
+    catch (const locus::Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml"), std::string::npos);
+    }
+}

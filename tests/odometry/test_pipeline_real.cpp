@@ -1,0 +1,148 @@
+// Integration tests on real lidar data from ../shared/data (see each folder's SOURCE.md).
+#include <gtest/gtest.h>
+#include <locus/eval/Evaluate.h>
+#include <locus/preprocess/AdaptiveVoxelFilter.h>
+#include <locus/preprocess/NormalEstimator.h>
+#include <locus/registration/Registration.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "locus_test_data.h"
+#include "sequence_runner.h"
+
+using locus::test::dataPath;
+
+TEST(RealSequence, BalmIndoorMeetsTheAccuracyTarget)
+{
+    // 80 scans at 2 Hz, up to 43 deg between consecutive scans. Target: APE RMSE <= 0.15 m and
+    // max <= 0.30 m with --align origin, no scan skipped (KISS-ICP: 0.59 m here).
+    LOCUS_REQUIRE_DATA("balm_os0_indoor/scans");
+    const auto times = locus::readTimesFile(dataPath("balm_os0_indoor/times.txt"));
+    std::vector<locus::ScanStats> stats;
+    const auto est = locus::test::runSequence(
+        dataPath("balm_os0_indoor/scans"), "bin",
+        locus::loadOdometryParams(locus::test::sourcePath("params/default.yaml")), times, &stats);
+    ASSERT_EQ(est.size(), 80u);
+    for (const auto& s : stats) EXPECT_FALSE(s.skipped) << s.index;
+    const auto gt = locus::readTum(dataPath("balm_os0_indoor/poses_tum.txt"));
+    locus::EvalOptions opt;
+    opt.alignment = locus::Alignment::Origin;
+    const auto r = locus::evaluate(gt, est, opt);
+    EXPECT_EQ(r.matched, 80u);
+    EXPECT_LE(r.ape.transRmse, 0.15);
+    EXPECT_LE(r.ape.transMax, 0.30);
+    RecordProperty("ape_rmse_m", std::to_string(r.ape.transRmse));
+    std::printf("balm: APE rmse %.4f m, max %.4f m, rot mean %.3f deg\n", r.ape.transRmse,
+                r.ape.transMax, r.ape.rotMeanDeg);
+}
+
+TEST(RealSequence, StaticSensorsDoNotDrift)
+{
+    // nebula_static_vlp16_hesai: 4 sensors x 5 scans, sensor static: final pose within 0.02 m / 0.2
+    // deg.
+    for (const char* sensor :
+         {"velodyne_vlp16", "hesai_pandarqt64", "hesai_pandarxt32m", "hesai_pandar40p"})
+    {
+        const std::string dir = std::string("nebula_static_vlp16_hesai/") + sensor;
+        LOCUS_REQUIRE_DATA(dir);
+        const auto est =
+            locus::test::runSequence(dataPath(dir), "pcd", locus::OdometryParams::defaults());
+        ASSERT_EQ(est.size(), 5u) << sensor;
+        const auto& T = est.back().T;
+        EXPECT_LT(T.translation().norm(), 0.02) << sensor;
+        EXPECT_LT(Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI, 0.2) << sensor;
+    }
+}
+
+TEST(RealSequence, UrbanDrivingHdl64EveryScanRegisteredAtPlausibleSpeed)
+{
+    // udacity_kitti_raw_hdl64/data_1: 22 scans at 10 Hz, ~7.6 m/s (ICP-checked in SOURCE.md).
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1");
+    std::vector<locus::ScanStats> stats;
+    const auto est = locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd",
+                                              locus::OdometryParams::defaults(), {}, &stats);
+    ASSERT_EQ(est.size(), 22u);
+    for (std::size_t i = 1; i < est.size(); i++)
+    {
+        const double v = (est[i].T.translation() - est[i - 1].T.translation()).norm() / 0.1;
+        EXPECT_GT(v, 6.0) << i;
+        EXPECT_LT(v, 9.5) << i;
+        EXPECT_FALSE(stats[i].s2mRejected) << i;
+        EXPECT_GT(stats[i].s2mInlierRatio, 0.6) << i;
+    }
+}
+
+TEST(RealSequence, BitIdenticalForOneAndTwoThreads)
+{
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1");
+    auto p = locus::OdometryParams::defaults();
+    p.threads = 1;
+    const auto a = locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd", p,
+                                            {}, nullptr, 10);
+    p.threads = 2;
+    const auto b = locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd", p,
+                                            {}, nullptr, 10);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); i++)
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 4; c++)
+                ASSERT_EQ(a[i].T.matrix()(r, c), b[i].T.matrix()(r, c)) << i;
+}
+
+namespace
+{
+Eigen::Isometry3d readMatrix4(const std::string& path)
+{
+    std::ifstream f(path);
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) f >> M(r, c);
+    EXPECT_TRUE(bool(f)) << path;
+    return Eigen::Isometry3d(M);
+}
+
+locus::PointCloud prepared(const std::string& path, const std::string& fmt, int nDesired)
+{
+    locus::PointCloud raw, out;
+    locus::readCloud(path, fmt, raw);
+    locus::AdaptiveVoxelFilterParams vp;
+    vp.n_desired = nDesired;
+    vp.max_passes = 4;
+    locus::AdaptiveVoxelFilter vf(vp);
+    vf.filter(raw, out);
+    locus::NormalEstimator ne;
+    ne.compute(out, Eigen::Vector3f::Zero());
+    return out;
+}
+}  // namespace
+
+TEST(RealPairs, Hdl32PairMatchesTheReferenceTransform)
+{
+    // small_gicp / fast_gicp pair (HDL-32E), reference T_target_source; fast_gicp's own test
+    // accepts 0.05 m / 1.0 deg against it, the reference itself being an estimate good to ~2-3 cm.
+    LOCUS_REQUIRE_DATA("registration_pairs/small_gicp/source.ply");
+    const auto src = prepared(dataPath("registration_pairs/small_gicp/source.ply"), "ply", 5000);
+    const auto tgt = prepared(dataPath("registration_pairs/small_gicp/target.ply"), "ply", 5000);
+    const Eigen::Isometry3d ref =
+        readMatrix4(dataPath("registration_pairs/small_gicp/T_target_source.txt"));
+    locus::CloudTarget target(tgt);
+    for (auto residual : {locus::ResidualType::NormalGicp, locus::ResidualType::PointToPlane})
+    {
+        locus::RegistrationParams rp;
+        rp.residual = residual;
+        rp.maxCorrespondenceDistance = 1.0;
+        rp.maxIterations = 50;
+        rp.transformationEpsilon = 1e-5;
+        locus::Registration reg(2);
+        const auto r = reg.align(src, target, Eigen::Isometry3d::Identity(), rp);
+        ASSERT_TRUE(r.valid);
+        const double dt = (r.T.translation() - ref.translation()).norm();
+        const double dr =
+            Eigen::AngleAxisd(r.T.linear().transpose() * ref.linear()).angle() * 180 / M_PI;
+        EXPECT_LT(dt, 0.05) << locus::toString(residual);
+        EXPECT_LT(dr, 1.0) << locus::toString(residual);
+        std::printf("small_gicp pair %s: |dt| %.4f m, rot %.3f deg, %d iterations\n",
+                    locus::toString(residual), dt, dr, r.iterations);
+    }
+}
