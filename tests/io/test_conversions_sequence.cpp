@@ -13,7 +13,7 @@
 using locus::test::expectError;
 using locus::test::writeFile;
 
-TEST(PointsMapConversion, IntensityGivesXYZIMapAndRoundTrips)
+TEST(IoPointsMapConversion, IntensityGivesXYZIMapAndRoundTrips)
 {
     locus::PointCloud c;
     c.push_back(1, 2, 3);
@@ -43,7 +43,7 @@ TEST(PointsMapConversion, IntensityGivesXYZIMapAndRoundTrips)
     EXPECT_FALSE(back.hasTime());
 }
 
-TEST(PointsMapConversion, NoIntensityGivesSimpleMap)
+TEST(IoPointsMapConversion, NoIntensityGivesSimpleMap)
 {
     locus::PointCloud c;
     for (int i = 0; i < 100; i++) c.push_back(i, -i, 0.5f * i);
@@ -59,7 +59,7 @@ TEST(PointsMapConversion, NoIntensityGivesSimpleMap)
     EXPECT_THROW(locus::toPointsMap(bad), locus::Error);
 }
 
-TEST(SequenceFiles, NaturalOrderAndFormatFilter)
+TEST(IoSequenceFiles, NaturalOrderAndFormatFilter)
 {
     EXPECT_TRUE(locus::naturalLess("full2.pcd", "full10.pcd"));
     EXPECT_FALSE(locus::naturalLess("full10.pcd", "full2.pcd"));
@@ -82,7 +82,7 @@ TEST(SequenceFiles, NaturalOrderAndFormatFilter)
     expectError([&] { locus::listScanFiles(dir + "/nope", "bin"); }, {"nope", "not found"});
 }
 
-TEST(SequenceFiles, TimesAndKittiPoses)
+TEST(IoSequenceFiles, TimesAndKittiPoses)
 {
     const auto dir = locus::test::scratchDir("io_seqfiles");
     writeFile(dir + "/t.txt", "# times\n1630577758.569490\n\n1630577759.068947\n");

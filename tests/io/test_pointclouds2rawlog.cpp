@@ -65,7 +65,7 @@ std::string makeKittiFolder(const std::string& name)
 }
 }  // namespace
 
-TEST(Pointclouds2Rawlog, KittiFolderWithTimesPosesDecimation)
+TEST(IoPointclouds2Rawlog, KittiFolderWithTimesPosesDecimation)
 {
     ASSERT_TRUE(std::filesystem::exists(locus::test::binPath("pointclouds2rawlog")));
     const auto dir = makeKittiFolder("io_e2e");
@@ -115,7 +115,7 @@ TEST(Pointclouds2Rawlog, KittiFolderWithTimesPosesDecimation)
     }
 }
 
-TEST(Pointclouds2Rawlog, NanosecondNamesFirstAndMaxScans)
+TEST(IoPointclouds2Rawlog, NanosecondNamesFirstAndMaxScans)
 {
     const auto dir = locus::test::scratchDir("io_e2e_ns");
     const char* names[3] = {"1673400472138016708", "1673400472238200562", "1673400472338327770"};
@@ -153,7 +153,7 @@ TEST(Pointclouds2Rawlog, NanosecondNamesFirstAndMaxScans)
     }
 }
 
-TEST(Pointclouds2Rawlog, BadInputsExitNonZeroNamingTheFile)
+TEST(IoPointclouds2Rawlog, BadInputsExitNonZeroNamingTheFile)
 {
     const auto dir = makeKittiFolder("io_e2e_bad");
     const std::string base = "--input " + dir + "/scans --format bin --out " + dir + "/o.rawlog";

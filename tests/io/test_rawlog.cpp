@@ -74,7 +74,7 @@ std::string writeFiveScans(const std::string& path)
 }
 }  // namespace
 
-TEST(Rawlog, WriterReaderRoundTrip)
+TEST(IoRawlog, WriterReaderRoundTrip)
 {
     const auto dir = locus::test::scratchDir("io_rawlog_rt");
     const auto path = writeFiveScans(dir + "/five.rawlog");
@@ -106,7 +106,7 @@ TEST(Rawlog, WriterReaderRoundTrip)
     EXPECT_FALSE(r.next(o));  // stays at the end
 }
 
-TEST(Rawlog, TruncatedFileIsAnErrorNamingFileAndIndex)
+TEST(IoRawlog, TruncatedFileIsAnErrorNamingFileAndIndex)
 {
     const auto dir = locus::test::scratchDir("io_rawlog_trunc");
     const auto full = locus::test::readFileBytes(writeFiveScans(dir + "/full.rawlog"));
@@ -149,7 +149,7 @@ TEST(Rawlog, TruncatedFileIsAnErrorNamingFileAndIndex)
     }
 }
 
-TEST(Rawlog, PlainUncompressedRawlogAndTruncation)
+TEST(IoRawlog, PlainUncompressedRawlogAndTruncation)
 {
     const auto dir = locus::test::scratchDir("io_rawlog_plain");
     const std::string path = dir + "/plain.rawlog";
@@ -175,7 +175,7 @@ TEST(Rawlog, PlainUncompressedRawlogAndTruncation)
     expectError([&] { rc.next(o); }, {"plaincut.rawlog", "observation #2"});
 }
 
-TEST(Rawlog, SensoryFrameFormatIsFlattened)
+TEST(IoRawlog, SensoryFrameFormatIsFlattened)
 {
     const auto dir = locus::test::scratchDir("io_rawlog_sf");
     const std::string path = dir + "/sf.rawlog";
@@ -213,7 +213,7 @@ TEST(Rawlog, SensoryFrameFormatIsFlattened)
     EXPECT_EQ(r.entriesRead(), 4u);
 }
 
-TEST(Rawlog, MissingGarbageAndForeignFiles)
+TEST(IoRawlog, MissingGarbageAndForeignFiles)
 {
     const auto dir = locus::test::scratchDir("io_rawlog_bad");
     expectError([&] { locus::RawlogReader r(dir + "/none.rawlog"); }, {"none.rawlog", "not found"});

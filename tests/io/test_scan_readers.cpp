@@ -79,7 +79,7 @@ void expectMixed(const locus::PointCloud& c)
 }
 }  // namespace
 
-TEST(KittiBin, KnownPointsAndNaNDropping)
+TEST(IoKittiBin, KnownPointsAndNaNDropping)
 {
     const auto dir = locus::test::scratchDir("io_kitti_bin");
     std::string s;
@@ -105,7 +105,7 @@ TEST(KittiBin, KnownPointsAndNaNDropping)
     EXPECT_EQ(c.intensity[1], 42.0f);
 }
 
-TEST(KittiBin, ReusedCloudLosesStaleChannels)
+TEST(IoKittiBin, ReusedCloudLosesStaleChannels)
 {
     const auto dir = locus::test::scratchDir("io_reuse");
     std::string s4, s3;
@@ -123,7 +123,7 @@ TEST(KittiBin, ReusedCloudLosesStaleChannels)
     EXPECT_EQ(c.z[0], 7.f);
 }
 
-TEST(Bin3, KnownPointsWithoutIntensity)
+TEST(IoBin3, KnownPointsWithoutIntensity)
 {
     const auto dir = locus::test::scratchDir("io_bin3");
     std::string s;
@@ -139,7 +139,7 @@ TEST(Bin3, KnownPointsWithoutIntensity)
     EXPECT_EQ(c.z[1], 7.f);
 }
 
-TEST(BinReaders, TruncatedAndMissingFilesNameTheFile)
+TEST(IoBinReaders, TruncatedAndMissingFilesNameTheFile)
 {
     const auto dir = locus::test::scratchDir("io_bin_bad");
     writeFile(dir + "/trunc16.bin", std::string(18, '\0'));
@@ -151,7 +151,7 @@ TEST(BinReaders, TruncatedAndMissingFilesNameTheFile)
     expectError([&] { locus::readPcd(dir); }, {dir, "not a regular file"});
 }
 
-TEST(Pcd, BinaryMixedFieldTypes)
+TEST(IoPcd, BinaryMixedFieldTypes)
 {
     const auto dir = locus::test::scratchDir("io_pcd_bin");
     writeFile(dir + "/m.pcd", mixedPcdHeader("binary", "WIDTH 3\nHEIGHT 1\nPOINTS 3\n") +
@@ -163,7 +163,7 @@ TEST(Pcd, BinaryMixedFieldTypes)
     expectMixed(c);
 }
 
-TEST(Pcd, WidthHeightZeroUsesPoints)
+TEST(IoPcd, WidthHeightZeroUsesPoints)
 {
     const auto dir = locus::test::scratchDir("io_pcd_wh0");
     writeFile(dir + "/w0.pcd", mixedPcdHeader("binary", "WIDTH 0\nHEIGHT 0\nPOINTS 3\n") +
@@ -171,7 +171,7 @@ TEST(Pcd, WidthHeightZeroUsesPoints)
     expectMixed(locus::readPcd(dir + "/w0.pcd"));
 }
 
-TEST(Pcd, AsciiMixedFieldTypesAndNaN)
+TEST(IoPcd, AsciiMixedFieldTypesAndNaN)
 {
     const auto dir = locus::test::scratchDir("io_pcd_ascii");
     std::string s = mixedPcdHeader("ascii", "WIDTH 4\nHEIGHT 1\nPOINTS 4\n");
@@ -187,7 +187,7 @@ TEST(Pcd, AsciiMixedFieldTypesAndNaN)
     expectMixed(c);
 }
 
-TEST(Pcd, OffsetNanosecondsBecomeSeconds)
+TEST(IoPcd, OffsetNanosecondsBecomeSeconds)
 {
     const auto dir = locus::test::scratchDir("io_pcd_ns");
     std::string s =
@@ -209,7 +209,7 @@ TEST(Pcd, OffsetNanosecondsBecomeSeconds)
     EXPECT_FLOAT_EQ(c.time[1], 0.106f);
 }
 
-TEST(Pcd, MalformedInputsNameFileAndProblem)
+TEST(IoPcd, MalformedInputsNameFileAndProblem)
 {
     const auto dir = locus::test::scratchDir("io_pcd_bad");
     const std::string good =
@@ -273,7 +273,7 @@ std::string plyHeader(const std::string& format, const std::string& body)
 }
 }  // namespace
 
-TEST(Ply, AsciiVertexWithIntensityAndFaces)
+TEST(IoPly, AsciiVertexWithIntensityAndFaces)
 {
     const auto dir = locus::test::scratchDir("io_ply_ascii");
     std::string s =
@@ -295,7 +295,7 @@ TEST(Ply, AsciiVertexWithIntensityAndFaces)
     EXPECT_EQ(c.intensity[1], 10.f);
 }
 
-TEST(Ply, BinaryDoubleCoordinatesScalarIntensityAfterSkippedElement)
+TEST(IoPly, BinaryDoubleCoordinatesScalarIntensityAfterSkippedElement)
 {
     const auto dir = locus::test::scratchDir("io_ply_bin");
     // An element with a list BEFORE the vertices must be skipped correctly.
@@ -330,7 +330,7 @@ TEST(Ply, BinaryDoubleCoordinatesScalarIntensityAfterSkippedElement)
     EXPECT_EQ(c.intensity[1], 0.f);
 }
 
-TEST(Ply, MalformedInputsNameFileAndProblem)
+TEST(IoPly, MalformedInputsNameFileAndProblem)
 {
     const auto dir = locus::test::scratchDir("io_ply_bad");
     const std::string hdr =
@@ -355,7 +355,7 @@ TEST(Ply, MalformedInputsNameFileAndProblem)
                 {"badtype.ply", "line 5", "float128"});
 }
 
-TEST(ReadCloud, DispatchAndUnknownFormat)
+TEST(IoReadCloud, DispatchAndUnknownFormat)
 {
     const auto dir = locus::test::scratchDir("io_readcloud");
     std::string s;
@@ -374,7 +374,7 @@ TEST(ReadCloud, DispatchAndUnknownFormat)
 
 // Every prefix and many random corruptions of valid files either parse or throw locus::Error:
 // never a crash or another exception type (bounds are checked everywhere).
-TEST(ScanReaders, TruncatedAndCorruptedFilesNeverCrash)
+TEST(IoScanReaders, TruncatedAndCorruptedFilesNeverCrash)
 {
     const auto dir = locus::test::scratchDir("io_fuzz");
     std::string pcdAscii = mixedPcdHeader("ascii", "WIDTH 2\nHEIGHT 1\nPOINTS 2\n") +

@@ -18,7 +18,7 @@ void expectRange(const std::vector<float>& v, float lo, float hi)
 }
 }  // namespace
 
-TEST(RealData, SmallGicpPly)
+TEST(IoRealData, SmallGicpPly)
 {
     LOCUS_REQUIRE_DATA("registration_pairs/small_gicp/source.ply");
     locus::ReadStats st;
@@ -32,7 +32,7 @@ TEST(RealData, SmallGicpPly)
     EXPECT_EQ(t.size(), 69088u);
 }
 
-TEST(RealData, FastGicpAndLocusGaragePcd)
+TEST(IoRealData, FastGicpAndLocusGaragePcd)
 {
     LOCUS_REQUIRE_DATA("registration_pairs/fast_gicp/251370668.pcd");
     const auto t =
@@ -53,7 +53,7 @@ TEST(RealData, FastGicpAndLocusGaragePcd)
               8112u);
 }
 
-TEST(RealData, UdacityHdl64Pcd)
+TEST(IoRealData, UdacityHdl64Pcd)
 {
     LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
     const auto c =
@@ -64,7 +64,7 @@ TEST(RealData, UdacityHdl64Pcd)
     expectRange(c.intensity, 0.f, 1.f);  // KITTI reflectance
 }
 
-TEST(RealData, BalmKittiBin)
+TEST(IoRealData, BalmKittiBin)
 {
     LOCUS_REQUIRE_DATA("balm_os0_indoor/scans/000000.bin");
     const std::string p = locus::test::dataPath("balm_os0_indoor/scans/000000.bin");
@@ -76,7 +76,7 @@ TEST(RealData, BalmKittiBin)
     expectRange(c.intensity, 2.f, 811.f);
 }
 
-TEST(RealData, GtsamKittiBin3)
+TEST(IoRealData, GtsamKittiBin3)
 {
     LOCUS_REQUIRE_DATA("gtsam_points_kitti_newer/kitti_00_pair/000000.bin");
     EXPECT_EQ(
@@ -89,7 +89,7 @@ TEST(RealData, GtsamKittiBin3)
     EXPECT_FALSE(c1.hasIntensity());
 }
 
-TEST(RealData, NebulaVlp16WidthHeightZero)
+TEST(IoRealData, NebulaVlp16WidthHeightZero)
 {
     const std::string rel = "nebula_static_vlp16_hesai/velodyne_vlp16/1673400472138016708.pcd";
     LOCUS_REQUIRE_DATA(rel);
@@ -103,7 +103,7 @@ TEST(RealData, NebulaVlp16WidthHeightZero)
     EXPECT_LE(p40.size(), 108785u);
 }
 
-TEST(RealData, OusterAndArgoversePerPointTime)
+TEST(IoRealData, OusterAndArgoversePerPointTime)
 {
     const std::string os = "ouster_os1_128_3frames/decoded_pcd/os1_128_00_frame01795.pcd";
     LOCUS_REQUIRE_DATA(os);
