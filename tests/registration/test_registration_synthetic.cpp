@@ -132,3 +132,42 @@ TEST(Registration, TooFewCorrespondencesIsInvalidAndKeepsGuess)
     EXPECT_FALSE(r.valid);
     EXPECT_EQ(r.T.translation().x(), 1000.0);
 }
+
+TEST(Registration, RobustLossRejectsBiasedClutter)
+{
+    // 30 % extra source points 0.3 m above the floor (clutter with floor-like normals) pull a plain
+    // least-squares solution up; a Cauchy loss ignores them.
+    Scene s;
+    locus::PointCloud src = s.source;
+    const Eigen::Isometry3d Ti = s.T.inverse();
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> U(0, 1);
+    std::size_t added = 0;
+    for (std::size_t i = 0; i < s.target.size(); i++)
+        if (s.target.nz[i] > 0.99f && U(rng) < 0.3f)
+        {
+            const Eigen::Vector3d p =
+                Ti * Eigen::Vector3d(s.target.x[i], s.target.y[i], s.target.z[i] + 0.3);
+            const Eigen::Vector3d n = Ti.linear() * Eigen::Vector3d::UnitZ();
+            src.push_back(float(p.x()), float(p.y()), float(p.z()));
+            src.nx.push_back(float(n.x()));
+            src.ny.push_back(float(n.y()));
+            src.nz.push_back(float(n.z()));
+            added++;
+        }
+    ASSERT_GT(added, 100u);
+    locus::CloudTarget target(s.target);
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 1.0;
+    p.maxIterations = 50;
+    p.transformationEpsilon = 1e-7;
+    Registration reg(1);
+    const auto plain = reg.align(src, target, Eigen::Isometry3d::Identity(), p);
+    p.robustLoss = locus::RobustLoss::Cauchy;
+    p.robustScale = 1.0;
+    const auto robust = reg.align(src, target, Eigen::Isometry3d::Identity(), p);
+    const double errPlain = (plain.T.translation() - s.T.translation()).norm();
+    const double errRobust = (robust.T.translation() - s.T.translation()).norm();
+    EXPECT_GT(errPlain, 0.01);
+    EXPECT_LT(errRobust, 1e-3);
+}
