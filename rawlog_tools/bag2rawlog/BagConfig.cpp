@@ -29,14 +29,6 @@ std::vector<std::string> mapKeys(const node_t* parent, const std::string& key)
     return keys;
 }
 
-const node_t* child(const node_t* parent, const std::string& key)
-{
-    if (!parent || !parent->isMap()) return nullptr;
-    for (const auto& kv : parent->asMap())
-        if (kv.first.isScalar() && std::string(kv.first.internalAsStr()) == key) return &kv.second;
-    return nullptr;
-}
-
 constexpr double kMaxOffset = 1000.0;  // m
 constexpr double kMaxAngle = 7.0;      // rad (a little more than 2 pi)
 
@@ -160,7 +152,6 @@ BagConfig loadBagConfig(const std::string& path, const std::optional<std::string
 
     // sensors: { <label>: {topic, type, frame, pose, required, ...} }
     YamlSection sensors = top.section("sensors");
-    const node_t* sensorsNode = child(root, "sensors");
     std::set<std::string> topics;
     for (const std::string& label : mapKeys(root, "sensors"))
     {
@@ -212,11 +203,10 @@ BagConfig loadBagConfig(const std::string& path, const std::optional<std::string
         c.sensors.push_back(sc);
     }
     sensors.finish();
+    top.finish();
     if (c.sensors.empty())
         throw Error(path +
-                    ": key 'sensors': at least one sensor (label: {topic: ...}) is required" +
-                    std::string(sensorsNode && !sensorsNode->isMap() ? " (it is not a map)" : ""));
-    top.finish();
+                    ": key 'sensors': at least one sensor (label: {topic: ...}) is required");
     return c;
 }
 

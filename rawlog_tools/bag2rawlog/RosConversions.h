@@ -99,7 +99,8 @@ bool parseVelodyneScan(const uint8_t* bytes, std::size_t n, VelodyneScanMsg& out
                        std::string& problem);
 /// -> CObservationVelodyneScan with the raw packets, the MRPT default calibration of
 /// cfg.velodyneModel and cfg.minRange/maxRange. Per-packet ROS stamps are not kept (MRPT decodes
-/// point times from the packets' own GPS timestamps); the first is originalReceivedTimestamp.
+/// point times from the packets' own GPS timestamps; originalReceivedTimestamp, set to the first
+/// packet stamp, is not serialized by MRPT 2.5.8).
 mrpt::obs::CObservation::Ptr velodyneScanToObservation(const VelodyneScanMsg& msg,
                                                        const SensorConfig& cfg,
                                                        const mrpt::poses::CPose3D& sensorPose);

@@ -149,7 +149,7 @@ Eigen::Isometry3d loadFiducialPose(const std::string& path)
     {
         if (top.has("fiducial_calibration")) return top.section("fiducial_calibration");
         // One robot-name key above it (e.g. "husky4: {fiducial_calibration: ...}").
-        if (y.isMap() && y.asMap().size() == 1)
+        if (y.isMap() && y.asMap().size() == 1 && y.asMap().begin()->second.isMap())
         {
             const std::string ns(y.asMap().begin()->first.internalAsStr());
             YamlSection robot = top.section(ns);

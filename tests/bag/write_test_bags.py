@@ -9,7 +9,8 @@ Every value follows a closed formula that tests/bag/bag_scenario.h reproduces ex
                   (velodyne_msgs/VelodyneScan, 2 packets per scan)
   lidar_fr.bag  : /husky4/velodyne_front/velodyne_points (organised 5x10, float intensity, one NaN),
                   /husky4/velodyne_rear/velodyne_points (big-endian, float64 xyz, uint16 intensity
-                  and ring, uint32 t in ns)
+                  and ring, uint32 t in ns), /husky4/broken_points (a valid cloud, then one
+                  with truncated data)
   imu_odom.bag  : /husky4/vn100/imu_wori_wcov (100 Hz), /husky4/hero/wio_ekf/odom (50 Hz),
                   /husky4/chatter (std_msgs/String, not converted)
   gt.bag        : /husky4/ground_truth/odom (nav_msgs/Odometry, 10 Hz) starting at the fiducial
@@ -212,6 +213,11 @@ def main(out):
                     t=stamp(t_ns(k, 70000000)))
             b.write("/" + NS + "/velodyne_rear/velodyne_points", cloud_rear(k),
                     t=stamp(t_ns(k, 70000000)))
+        # /husky4/broken_points: one valid cloud, then one whose data is shorter than its layout.
+        good, bad = cloud_front(0), cloud_front(1)
+        bad.data = bad.data[:100]
+        b.write("/" + NS + "/broken_points", good, t=stamp(t_ns(0, 90000000)))
+        b.write("/" + NS + "/broken_points", bad, t=stamp(t_ns(1, 90000000)))
     with rosbag.Bag(out + "/imu_odom.bag", "w") as b:
         for i in range(100):
             b.write("/" + NS + "/vn100/imu_wori_wcov", imu_msg(i), t=stamp(t_ns(0, i * 10000000 + 2000000)))
