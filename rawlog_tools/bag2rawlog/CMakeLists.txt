@@ -6,7 +6,7 @@ find_package(rosbag_storage QUIET)
 find_package(roscpp_serialization QUIET)
 find_package(rostime QUIET)
 find_path(LOCUS_ROS_MSGS_INCLUDE_DIR
-  NAMES sensor_msgs/PointCloud2.h nav_msgs/Odometry.h tf2_msgs/TFMessage.h
+  NAMES sensor_msgs/PointCloud2.h
   PATHS /usr/include)
 set(_missing "")
 foreach(_p rosbag_storage roscpp_serialization rostime)
@@ -14,14 +14,15 @@ foreach(_p rosbag_storage roscpp_serialization rostime)
     list(APPEND _missing ${_p})
   endif()
 endforeach()
-foreach(_h sensor_msgs/PointCloud2.h sensor_msgs/Imu.h nav_msgs/Odometry.h tf2_msgs/TFMessage.h)
+foreach(_h sensor_msgs/PointCloud2.h sensor_msgs/Imu.h nav_msgs/Odometry.h tf2_msgs/TFMessage.h
+           geometry_msgs/PoseStamped.h geometry_msgs/PoseWithCovarianceStamped.h)
   if(NOT LOCUS_ROS_MSGS_INCLUDE_DIR OR NOT EXISTS ${LOCUS_ROS_MSGS_INCLUDE_DIR}/${_h})
     list(APPEND _missing ${_h})
   endif()
 endforeach()
 if(_missing)
   message(STATUS "bag2rawlog: SKIPPED (not found: ${_missing}; "
-                 "install librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev)")
+                 "scripts/install_deps.sh installs them)")
   return()
 endif()
 message(STATUS "bag2rawlog: enabled (rosbag_storage ${rosbag_storage_VERSION})")
