@@ -1,7 +1,11 @@
 # bag2rawlog: ROS1 bags -> MRPT rawlog (PointCloud2, VelodyneScan, Imu, Odometry, tf_static
 # extrinsics) without a ROS installation: only Debian's rosbag_storage and message headers
 # (scripts/install_deps.sh installs them). OPTIONAL: skipped when they are not found.
-# ROS' CMake configs may need the system python: configure with PATH=/usr/bin:$PATH.
+# The ROS CMake configs run Python scripts (ament_package) through Python3::Interpreter: use the
+# Debian interpreter that has them even when another python3 comes first on PATH (pyenv, venv).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # this directory only
+endif()
 find_package(rosbag_storage QUIET)
 find_package(roscpp_serialization QUIET)
 find_package(rostime QUIET)
