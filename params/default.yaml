@@ -21,6 +21,32 @@ preprocess:
     k: 20               # PCA neighbours (paper step 5)
     radius: 0.0         # 0 = pure kNN
 
+body_filter:            # paper step 3: negative crop box (robot's own points), yaw about body z
+  enabled: false
+  min_x: -1.0
+  min_y: -0.5
+  min_z: -1.6
+  max_x: 0.6
+  max_y: 0.5
+  max_z: 1.8
+  yaw: 0.0
+
+lidars:                 # paper step 2: multi-lidar merge with a timeout health monitor
+  sync_tolerance: 0.05  # s: clouds within this of a cycle's first cloud are merged
+  health_timeout: 1.0   # s of sensor time: a silent lidar is dropped, taken back when it resumes
+  expected: ""          # comma-separated sensor labels (empty: discovered as they speak)
+
+priors:                 # paper step 6: odometry > IMU > constant velocity > none
+  use_odometry: true
+  use_imu: true
+  imu_yaw_only: false
+  freshness: 0.4        # s: a source is healthy while its last message is younger than this
+  max_extrapolation: 0.05
+
+deskew:                 # motion-distortion correction for clouds with per-point time
+  enabled: true
+  bins: 256
+
 scan_to_scan:           # paper step 7
   enabled: true
   residual: normal_gicp # normal_gicp | gicp | point_to_plane

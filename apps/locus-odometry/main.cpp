@@ -93,10 +93,18 @@ int run(int argc, char** argv)
     std::size_t clouds = 0;
     mrpt::obs::CObservation::Ptr obs;
     const bool quiet = quietArg.getValue();
-    while (!gStop && reader.next(obs))
+    bool endOfStream = false;
+    while (!gStop && !endOfStream)
     {
         const std::size_t skippedBefore = odom.scansSkipped();
-        const bool posed = odom.process(obs);
+        bool posed;
+        if (reader.next(obs))
+            posed = odom.process(obs);
+        else
+        {
+            endOfStream = true;  // a multi-lidar cycle may still be waiting for its lidars
+            posed = odom.flush();
+        }
         const bool wasScan = posed || odom.scansSkipped() != skippedBefore;
         if (!wasScan) continue;
         clouds++;
@@ -124,6 +132,9 @@ int run(int argc, char** argv)
     if (!quiet) std::fprintf(stderr, "\n");
     if (gStop)
         std::fprintf(stderr, "[locus-odometry] interrupted: outputs hold every processed scan\n");
+    for (const auto& e : odom.lidarEvents())
+        std::printf("lidar %s %s at t=%.3f\n", e.label.c_str(),
+                    e.alive ? "back" : "dropped (timeout)", e.stamp);
 
     if (mapArg.isSet())
     {

@@ -2,5 +2,5 @@
 # preprocessing -> prior -> scan-to-scan GICP -> scan-to-submap GICP -> keyframes -> sliding map.
 # OdometryParamsYaml.cpp is the only place that reads YAML (validated at the edge).
 locus_add_module(NAME odometry
-  SOURCES src/LidarOdometry.cpp src/OdometryParamsYaml.cpp src/MotionModel.cpp
+  SOURCES src/LidarOdometry.cpp src/OdometryParamsYaml.cpp src/MotionModel.cpp src/SensorPriors.cpp
   DEPENDS locus::common locus::preprocess locus::registration locus::maps mrpt::obs mrpt::poses)

@@ -146,3 +146,88 @@ TEST(RealPairs, Hdl32PairMatchesTheReferenceTransform)
                     locus::toString(residual), dt, dr, r.iterations);
     }
 }
+
+namespace
+{
+struct PairCase
+{
+    const char* name;
+    const char* source;  // registered INTO target: T_target_source
+    const char* target;
+    const char* format;
+};
+
+locus::RegistrationResult alignPair(const PairCase& c, locus::ResidualType residual)
+{
+    const auto src = prepared(dataPath(c.source), c.format, 5000);
+    const auto tgt = prepared(dataPath(c.target), c.format, 5000);
+    locus::CloudTarget target(tgt);
+    locus::RegistrationParams rp;
+    rp.residual = residual;
+    rp.maxCorrespondenceDistance = 1.0;
+    rp.maxIterations = 50;
+    rp.transformationEpsilon = 1e-5;
+    locus::Registration reg(1);
+    return reg.align(src, target, Eigen::Isometry3d::Identity(), rp);
+}
+}  // namespace
+
+TEST(RealPairs, FastGicpPcdPairWithinItsOwnTolerance)
+{
+    // Same HDL-32E pair as PCD; fast_gicp accepts 0.05 m / 1.0 deg against relative.txt.
+    LOCUS_REQUIRE_DATA("registration_pairs/fast_gicp/relative.txt");
+    const PairCase c{"fast_gicp", "registration_pairs/fast_gicp/251371071.pcd",
+                     "registration_pairs/fast_gicp/251370668.pcd", "pcd"};
+    const Eigen::Isometry3d ref =
+        readMatrix4(dataPath("registration_pairs/fast_gicp/relative.txt"));
+    const auto r = alignPair(c, locus::ResidualType::NormalGicp);
+    ASSERT_TRUE(r.valid);
+    EXPECT_LT((r.T.translation() - ref.translation()).norm(), 0.05);
+    EXPECT_LT(Eigen::AngleAxisd(r.T.linear().transpose() * ref.linear()).angle() * 180 / M_PI, 1.0);
+}
+
+TEST(RealPairs, Argoverse2SweepsMatchEgoGroundTruth)
+{
+    // Two 10 Hz sweeps in the ego frame; GT 6.6 cm forward, 0.36 deg yaw. float16 coordinates (~3
+    // cm).
+    LOCUS_REQUIRE_DATA("argoverse2_sweep_pair/decoded/gt_relative_T_ego0_ego1.txt");
+    std::ifstream f(dataPath("argoverse2_sweep_pair/decoded/gt_relative_T_ego0_ego1.txt"));
+    std::string header;
+    std::getline(f, header);
+    Eigen::Matrix4d M;
+    for (int i = 0; i < 16; i++) f >> M(i / 4, i % 4);
+    const Eigen::Isometry3d gt(M);  // maps sweep 1 into ego frame at t0: T_0_1
+    const PairCase c{"av2", "argoverse2_sweep_pair/decoded/315966265360032000.pcd",
+                     "argoverse2_sweep_pair/decoded/315966265259836000.pcd", "pcd"};
+    const auto r = alignPair(c, locus::ResidualType::NormalGicp);
+    ASSERT_TRUE(r.valid);
+    EXPECT_LT((r.T.translation() - gt.translation()).norm(), 0.03);
+    EXPECT_LT(Eigen::AngleAxisd(r.T.linear().transpose() * gt.linear()).angle() * 180 / M_PI, 0.3);
+}
+
+TEST(RealPairs, KittiFrames0And1AgreeWithIcpConsistentReference)
+{
+    // SOURCE.md: the official GT (0.859 m) is disputed; ICP on these files gives 0.683 m and MOLA's
+    // fragment 0.691 m. Accept 0.66..0.71 m forward, small lateral motion.
+    LOCUS_REQUIRE_DATA("gtsam_points_kitti_newer/kitti_00_pair/000000.bin");
+    const PairCase c{"kitti00", "gtsam_points_kitti_newer/kitti_00_pair/000001.bin",
+                     "gtsam_points_kitti_newer/kitti_00_pair/000000.bin", "bin3"};
+    const auto r = alignPair(c, locus::ResidualType::NormalGicp);
+    ASSERT_TRUE(r.valid);
+    EXPECT_GT(r.T.translation().x(), 0.66);
+    EXPECT_LT(r.T.translation().x(), 0.71);
+    EXPECT_LT(std::abs(r.T.translation().y()), 0.05);
+}
+
+TEST(RealSequence, OusterOs1FramesMatchTheSdkPoses)
+{
+    // 3 frames at 10 Hz; SDK poses 0.245 m and 0.498 m forward (ICP-checked to <= 1.5 cm). The
+    // sensor moves 2.5 m/s, so each sweep is smeared by 25 cm (per-point time is lost in the
+    // CObservationPointCloud rawlog path), and the first step has no motion prior: 4 cm tolerance.
+    LOCUS_REQUIRE_DATA("ouster_os1_128_3frames/decoded_pcd");
+    const auto est = locus::test::runSequence(dataPath("ouster_os1_128_3frames/decoded_pcd"), "pcd",
+                                              locus::OdometryParams::defaults());
+    ASSERT_EQ(est.size(), 3u);
+    EXPECT_NEAR(est[1].T.translation().norm(), 0.245, 0.04);
+    EXPECT_NEAR(est[2].T.translation().norm(), 0.498, 0.03);
+}

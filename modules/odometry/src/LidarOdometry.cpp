@@ -1,5 +1,11 @@
 #include <locus/common/Error.h>
+#include <locus/maps/MapSnapshot.h>
 #include <locus/odometry/LidarOdometry.h>
+#include <locus/preprocess/NormalEstimator.h>
+#include <locus/registration/GicpCovariance.h>
+#include <mrpt/obs/CObservationIMU.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
 
 #include <algorithm>
@@ -45,6 +51,11 @@ LidarOdometry::LidarOdometry(const OdometryParams& params)
               p.normals.threads = params.threads;
               return p;
           }()),
+      rangeFilter_(params.preprocess.range),
+      bodyFilter_(params.bodyFilter),
+      merger_(params.lidars),
+      deskew_(params.deskew.bins),
+      priors_(params.priors),
       registration_(params.threads),
       map_(makeLocalMap(params.map))
 {
@@ -52,50 +63,196 @@ LidarOdometry::LidarOdometry(const OdometryParams& params)
 
 LidarOdometry::~LidarOdometry() = default;
 
+bool LidarOdometry::skipLocked(double stamp, const std::string& why)
+{
+    stats_ = ScanStats();
+    stats_.index = scanCounter_++;
+    stats_.stamp = stamp;
+    stats_.skipped = true;
+    stats_.skipReason = why;
+    skipped_++;
+    return false;
+}
+
 bool LidarOdometry::process(const mrpt::obs::CObservation::Ptr& obs)
 {
     if (!obs) return false;
     std::lock_guard<std::mutex> lk(mtx_);
-    const auto t0 = Clock::now();
+    callbackStart_ = Clock::now();
+    const double stamp = mrpt::Clock::toDouble(obs->timestamp);
+
+    // Sensor priors (LOCUS 2.0 step 6).
+    if (const auto* imu = dynamic_cast<const mrpt::obs::CObservationIMU*>(obs.get()))
+    {
+        if (!imu->has(mrpt::obs::IMU_WX) || !imu->has(mrpt::obs::IMU_WY) ||
+            !imu->has(mrpt::obs::IMU_WZ))
+            return false;
+        mrpt::poses::CPose3D imuPose;
+        imu->getSensorPose(imuPose);
+        const Eigen::Matrix3d Rbi = toIsometry(imuPose).linear();  // IMU in the body frame
+        const Eigen::Vector3d w =
+            Rbi * Eigen::Vector3d(imu->get(mrpt::obs::IMU_WX), imu->get(mrpt::obs::IMU_WY),
+                                  imu->get(mrpt::obs::IMU_WZ));
+        if (imu->has(mrpt::obs::IMU_ORI_QUAT_W))
+        {
+            const Eigen::Quaterniond qwi(
+                imu->get(mrpt::obs::IMU_ORI_QUAT_W), imu->get(mrpt::obs::IMU_ORI_QUAT_X),
+                imu->get(mrpt::obs::IMU_ORI_QUAT_Y), imu->get(mrpt::obs::IMU_ORI_QUAT_Z));
+            // R_world_body = R_world_imu R_body_imu^T
+            const Eigen::Quaterniond qwb(qwi.normalized().toRotationMatrix() * Rbi.transpose());
+            priors_.addImu(stamp, w, &qwb);
+        }
+        else
+            priors_.addImu(stamp, w, nullptr);
+        return false;
+    }
+    if (const auto* rp = dynamic_cast<const mrpt::obs::CObservationRobotPose*>(obs.get()))
+    {
+        priors_.addOdometry(stamp, toIsometry(rp->pose.mean));
+        return false;
+    }
+    if (const auto* od = dynamic_cast<const mrpt::obs::CObservationOdometry*>(obs.get()))
+    {
+        priors_.addOdometry(stamp, toIsometry(mrpt::poses::CPose3D(od->odometry)));
+        return false;
+    }
+
+    // Lidar: sensor-frame points -> range filter -> body frame -> body filter -> merger.
     bool isCloud = false;
     try
     {
-        isCloud = preprocessor_.process(*obs, scan_);
+        isCloud = ObservationProcessor::extractSensorPoints(*obs, sensorPoints_);
     }
     catch (const std::exception& e)
     {
-        // A scan the preprocessing cannot digest is skipped, never fatal.
-        stats_ = ScanStats();
-        stats_.index = scanCounter_++;
-        stats_.stamp = mrpt::Clock::toDouble(obs->timestamp);
-        stats_.skipped = true;
-        stats_.skipReason = std::string("preprocessing failed: ") + e.what();
-        skipped_++;
-        return false;
+        return skipLocked(stamp, std::string("cannot read the points: ") + e.what());
     }
     if (!isCloud) return false;
+    if (!std::isfinite(stamp)) return skipLocked(stamp, "bad timestamp");
+    const std::size_t raw = sensorPoints_.size();
+    rangeFilter_.filter(sensorPoints_);
+    mrpt::poses::CPose3D sensorPose;
+    obs->getSensorPose(sensorPose);
+    const Eigen::Isometry3d Tbs = toIsometry(sensorPose);
+    transformCloud(sensorPoints_, Tbs.linear(), Tbs.translation(), bodyPoints_);
+    bodyFilter_.filter(bodyPoints_);
+    pendingRawPoints_ += raw;
+    if (!merger_.add(obs->sensorLabel, stamp, bodyPoints_, Tbs.translation().cast<float>(),
+                     merged_))
+        return false;
+    const std::size_t rawInScan = pendingRawPoints_;
+    pendingRawPoints_ = 0;
+    return processMergedLocked(merged_, rawInScan);
+}
+
+bool LidarOdometry::flush()
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    callbackStart_ = Clock::now();
+    if (!merger_.flush(merged_)) return false;
+    const std::size_t raw = pendingRawPoints_;
+    pendingRawPoints_ = 0;
+    return processMergedLocked(merged_, raw);
+}
+
+std::vector<LidarHealthEvent> LidarOdometry::lidarEvents() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    return merger_.events();
+}
+
+bool LidarOdometry::processMergedLocked(MergedScan& m, std::size_t rawPoints)
+{
+    const auto t0 = callbackStart_;
+    if (havePrev_ && !(m.stamp > prevStamp_))
+        return skipLocked(m.stamp, "timestamp not after the previous scan");
+    // Motion-distortion correction: each point back to the body frame at the scan stamp, with the
+    // IMU rotation when fresh, else the constant-velocity twist (translation always from the
+    // model).
+    bool deskewed = false;
+    if (params_.deskew.enabled && m.body.hasTime() && motion_.valid())
+    {
+        const Eigen::Vector3d v = motion_.twist().head<3>();
+        Eigen::Vector3d w = motion_.twist().tail<3>();
+        priors_.angularVelocity(m.stamp, w);  // the IMU rate replaces the model's when fresh
+        deskewed = deskew_.apply(
+            m.body, [&](double t) { return MotionCompensation::constantTwist(v, w, t); });
+    }
     stats_ = ScanStats();
+    preprocessor_.processBodyCloud(m.body, m.viewpoint, scan_);
     stats_.msPreprocess = msSince(t0);
-    const auto& ps = preprocessor_.lastStats();
-    stats_.leafSize = ps.leaf_size;
-    return processScanLocked(mrpt::Clock::toDouble(obs->timestamp), ps.points_in);
+    stats_.leafSize = preprocessor_.lastStats().leaf_size;
+    stats_.lidars = m.lidars.size();
+    stats_.deskewed = deskewed;
+    return processScanLocked(m.stamp, rawPoints);
 }
 
 bool LidarOdometry::processBodyCloud(const PointCloud& body, double stamp,
                                      const Eigen::Vector3f& viewpoint)
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    const auto t0 = Clock::now();
-    stats_ = ScanStats();
-    preprocessor_.processBodyCloud(body, viewpoint, scan_);
-    stats_.msPreprocess = msSince(t0);
-    stats_.leafSize = preprocessor_.lastStats().leaf_size;
-    return processScanLocked(stamp, body.size());
+    callbackStart_ = Clock::now();
+    merged_.body = body;
+    merged_.stamp = stamp;
+    merged_.viewpoint = viewpoint;
+    merged_.lidars = {"body"};
+    return processMergedLocked(merged_, body.size());
+}
+
+Eigen::Isometry3d LidarOdometry::predictLocked(double stamp, PriorSource& src) const
+{
+    // Priority: odometry > IMU rotation (+ model translation) > constant velocity > none. A failed
+    // lookup falls through to the next source; the scan is never skipped for it.
+    const double dt = stamp - prevStamp_;
+    Eigen::Isometry3d cv = Eigen::Isometry3d::Identity();
+    const bool haveCv = params_.motionModel == "constant_velocity" && motion_.valid();
+    if (haveCv) cv = motion_.predict(dt);
+    Eigen::Isometry3d d;
+    if (priors_.odometryDelta(prevStamp_, stamp, d))
+    {
+        src = PriorSource::Odometry;
+        return d;
+    }
+    Eigen::Matrix3d R;
+    if (priors_.imuRotation(prevStamp_, stamp, R))
+    {
+        src = PriorSource::Imu;
+        cv.linear() = R;
+        return cv;
+    }
+    src = haveCv ? PriorSource::ConstantVelocity : PriorSource::None;
+    return cv;
 }
 
 bool LidarOdometry::plausibleStep(const Eigen::Isometry3d& d, const StageParams& s) const
 {
     return d.translation().norm() <= s.maxTranslation && angleOf(d) <= s.maxRotation;
+}
+
+std::shared_ptr<const RegistrationTarget> LidarOdometry::classicMapTarget(
+    const std::shared_ptr<const RegistrationTarget>& snap)
+{
+    // Classic GICP needs the covariance of every map point from its map neighbourhood; they are
+    // recomputed whenever the map snapshot changes (as a GICP whose target is replaced does).
+    if (snap.get() == classicMapBase_.get() && classicMapTarget_) return classicMapTarget_;
+    classicMapBase_ = snap;
+    const auto* ms = dynamic_cast<const MapSnapshot*>(snap.get());
+    if (!ms)
+    {
+        classicMapTarget_ = snap;  // other map types: covariances from the normals
+        return snap;
+    }
+    std::vector<Eigen::Matrix3d> covs;
+    if (!ms->cloud().empty())
+    {
+        KdTree tree(&ms->cloud());
+        computeNeighbourhoodCovariances(ms->cloud(), tree, params_.preprocess.normals.k, covs,
+                                        params_.threads);
+        for (auto& C : covs)
+            C = regularizeCovariance(C, params_.scanToMap.registration.covarianceEpsilon);
+    }
+    classicMapTarget_ = std::make_shared<TargetWithCovariances>(snap, std::move(covs));
+    return classicMapTarget_;
 }
 
 RegistrationParams LidarOdometry::gated(const StageParams& s) const
@@ -108,7 +265,9 @@ RegistrationParams LidarOdometry::gated(const StageParams& s) const
 
 RegistrationResult LidarOdometry::scanToMap(const Eigen::Isometry3d& guess)
 {
-    return registration_.align(scan_, *mapTarget_, guess, gated(params_.scanToMap));
+    const bool classic = params_.scanToMap.registration.residual == ResidualType::ClassicGicp;
+    return registration_.align(scan_, *mapTarget_, guess, gated(params_.scanToMap),
+                               classic ? &scanCovs_ : nullptr);
 }
 
 bool LidarOdometry::looksWrong(const RegistrationResult& r) const
@@ -141,7 +300,9 @@ void LidarOdometry::recover(const Eigen::Isometry3d& prevPose, const Eigen::Isom
     for (const auto& g : guesses)
     {
         st.hypotheses++;
-        RegistrationResult coarse = registration_.align(scan_, *mapTarget_, g, wide);
+        RegistrationResult coarse =
+            registration_.align(scan_, *mapTarget_, g, wide,
+                                wide.residual == ResidualType::ClassicGicp ? &scanCovs_ : nullptr);
         if (!coarse.valid) continue;
         RegistrationResult fine = scanToMap(coarse.T);
         if (fine.valid && (!best.valid || fine.inlierRatio > best.inlierRatio))
@@ -178,6 +339,20 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         return false;
     }
 
+    // Classic GICP (Segal et al.): covariances from the k neighbours of every scan point,
+    // recomputed for each scan (what GICP-from-normals avoids, LOCUS 2.0 Sec. III-B). The previous
+    // scan keeps its covariances as the scan-to-scan target's.
+    const bool classic = params_.scanToScan.registration.residual == ResidualType::ClassicGicp ||
+                         params_.scanToMap.registration.residual == ResidualType::ClassicGicp;
+    if (classic)
+    {
+        classicTree_.build(&scan_);
+        computeNeighbourhoodCovariances(scan_, classicTree_, params_.preprocess.normals.k,
+                                        scanCovs_, params_.threads);
+        for (auto& C : scanCovs_)
+            C = regularizeCovariance(C, params_.scanToScan.registration.covarianceEpsilon);
+    }
+
     if (!havePrev_)
     {
         // First scan: it defines the world frame and always goes into the map (keyframe).
@@ -192,12 +367,9 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
     else
     {
         const double dt = stamp - prevStamp_;
-        Eigen::Isometry3d predicted = Eigen::Isometry3d::Identity();
-        if (params_.motionModel == "constant_velocity" && motion_.valid())
-        {
-            predicted = motion_.predict(dt);
-            st.prior = "constant_velocity";
-        }
+        PriorSource src = PriorSource::None;
+        const Eigen::Isometry3d predicted = predictLocked(stamp, src);
+        st.prior = toString(src);
         const Eigen::Isometry3d prevPose = pose_;
 
         // Scan-to-scan GICP against the previous scan, seeded with the prior (LOCUS 2.0 step 7).
@@ -206,7 +378,8 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         {
             const auto ts = Clock::now();
             const auto r =
-                registration_.align(scan_, prevTarget_, predicted, params_.scanToScan.registration);
+                registration_.align(scan_, prevTarget_, predicted, gated(params_.scanToScan),
+                                    classic ? &scanCovs_ : nullptr);
             st.msScanToScan = msSince(ts);
             st.s2sIterations = r.iterations;
             st.s2sCost = r.finalCost;
@@ -222,6 +395,8 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         {
             const auto tm = Clock::now();
             mapTarget_ = map_->target();
+            if (params_.scanToMap.registration.residual == ResidualType::ClassicGicp)
+                mapTarget_ = classicMapTarget(mapTarget_);
             RegistrationResult r = scanToMap(newPose);
             if (params_.recovery.enabled && looksWrong(r))
             {
@@ -266,6 +441,7 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
     // The current scan becomes the scan-to-scan target of the next one (normals kept).
     std::swap(prevScan_, scan_);
     prevTarget_.reset(prevScan_);
+    if (classic) prevTarget_.setCovariances(scanCovs_);
     havePrev_ = true;
     prevStamp_ = stamp;
     processed_++;

@@ -107,6 +107,53 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
         n.finish();
         s.finish();
     }
+    {
+        auto s = top.section("body_filter");
+        auto& b = p.bodyFilter;
+        b.enabled = s.getBool("enabled", b.enabled);
+        b.minX = s.getDouble("min_x", b.minX, -100, 100);
+        b.minY = s.getDouble("min_y", b.minY, -100, 100);
+        b.minZ = s.getDouble("min_z", b.minZ, -100, 100);
+        b.maxX = s.getDouble("max_x", b.maxX, -100, 100);
+        b.maxY = s.getDouble("max_y", b.maxY, -100, 100);
+        b.maxZ = s.getDouble("max_z", b.maxZ, -100, 100);
+        b.yaw = s.getDouble("yaw", b.yaw, -M_PI, M_PI);
+        if (b.minX > b.maxX || b.minY > b.maxY || b.minZ > b.maxZ)
+            throw Error(s.where("min_x") + ": the box min must be <= max on every axis");
+        s.finish();
+    }
+    {
+        auto s = top.section("lidars");
+        auto& l = p.lidars;
+        l.syncTolerance = s.getDouble("sync_tolerance", l.syncTolerance, 0.0, 10.0);
+        l.healthTimeout = s.getDouble("health_timeout", l.healthTimeout, 1e-3, 3600.0);
+        const std::string expected = s.getString("expected", "");
+        l.expectedLidars.clear();
+        std::stringstream ss(expected);
+        std::string item;
+        while (std::getline(ss, item, ','))
+        {
+            const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+            if (b != std::string::npos) l.expectedLidars.push_back(item.substr(b, e - b + 1));
+        }
+        s.finish();
+    }
+    {
+        auto s = top.section("priors");
+        auto& r = p.priors;
+        r.useOdometry = s.getBool("use_odometry", r.useOdometry);
+        r.useImu = s.getBool("use_imu", r.useImu);
+        r.imuYawOnly = s.getBool("imu_yaw_only", r.imuYawOnly);
+        r.freshness = s.getDouble("freshness", r.freshness, 1e-3, 60.0);
+        r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
+        s.finish();
+    }
+    {
+        auto s = top.section("deskew");
+        p.deskew.enabled = s.getBool("enabled", p.deskew.enabled);
+        p.deskew.bins = s.getInt("bins", p.deskew.bins, 1, 100000);
+        s.finish();
+    }
     readRegistration(top.section("scan_to_scan"), p.scanToScan);
     readRegistration(top.section("scan_to_map"), p.scanToMap);
     {

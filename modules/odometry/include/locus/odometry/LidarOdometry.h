@@ -4,11 +4,17 @@
 #include <locus/maps/LocalMap.h>
 #include <locus/odometry/MotionModel.h>
 #include <locus/odometry/OdometryParams.h>
+#include <locus/odometry/SensorPriors.h>
+#include <locus/preprocess/BodyFilter.h>
+#include <locus/preprocess/CloudMerger.h>
+#include <locus/preprocess/MotionCompensation.h>
 #include <locus/preprocess/ObservationProcessor.h>
+#include <locus/preprocess/RangeFilter.h>
 #include <locus/registration/Registration.h>
 #include <mrpt/obs/CObservation.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
 
+#include <chrono>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -30,7 +36,9 @@ struct ScanStats
     double s2sCost = 0, s2mCost = 0;
     double s2mInlierRatio = 0;
     double conditionNumber = 0;  ///< translation-block condition number of the scan-to-map Hessian
-    std::string prior = "none";  ///< prior source used: none | constant_velocity | ...
+    std::string prior = "none";  ///< prior source: odometry | imu | constant_velocity | none
+    std::size_t lidars = 0;      ///< lidars merged into this scan
+    bool deskewed = false;       ///< motion distortion corrected
     bool keyframe = false;
     bool recovered = false;  ///< the multi-hypothesis recovery replaced the first result
     int hypotheses = 0;      ///< registrations tried by the recovery
@@ -40,10 +48,14 @@ struct ScanStats
     std::size_t mapPoints = 0;
 };
 
-/// The LOCUS 2.0 lidar odometry as a library class. Feed it MRPT observations one at a time (any
-/// thread; calls are serialised internally); point clouds drive the odometry, other observation
-/// types are ignored here (sensor priors come in a later issue). Poses are T_world_body with the
-/// world frame = the body frame at the first scan.
+/// The LOCUS 2.0 lidar odometry as a library class. Feed it MRPT observations one at a time, in
+/// timestamp order (any thread; calls are serialised internally):
+///  - point clouds (CObservationPointCloud, CObservationVelodyneScan, CObservation3DRangeScan,
+///    CObservation2DRangeScan) of one or several lidars, each with its sensorPose: range filter,
+///    body frame, body filter, multi-lidar merge with health monitor, de-skew, voxel grid, normals;
+///  - CObservationRobotPose (6-DoF) / CObservationOdometry (2D): odometry prior;
+///  - CObservationIMU: rotation prior and de-skew angular velocity.
+/// Poses are T_world_body with the world frame = the body frame at the first scan.
 class LidarOdometry
 {
    public:
@@ -56,6 +68,11 @@ class LidarOdometry
     bool process(const mrpt::obs::CObservation::Ptr& obs);
     /// Same for an already extracted body-frame cloud (no normals needed) with its timestamp (s).
     bool processBodyCloud(const PointCloud& body, double stamp, const Eigen::Vector3f& viewpoint);
+    /// End of stream: processes a multi-lidar cycle still waiting for its lidars. True if it made a
+    /// pose.
+    bool flush();
+    /// Health events of the lidars (drop-outs and recoveries) so far.
+    std::vector<LidarHealthEvent> lidarEvents() const;
 
     StampedPose currentPose() const;
     /// Current pose with the covariance of the last scan-to-submap registration (MRPT order:
@@ -72,8 +89,13 @@ class LidarOdometry
 
    private:
     bool processScanLocked(double stamp, std::size_t rawPoints);
+    bool processMergedLocked(MergedScan& merged, std::size_t rawPoints);
+    bool skipLocked(double stamp, const std::string& why);
+    Eigen::Isometry3d predictLocked(double stamp, PriorSource& src) const;
     bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s) const;
     RegistrationParams gated(const StageParams& s) const;
+    std::shared_ptr<const RegistrationTarget> classicMapTarget(
+        const std::shared_ptr<const RegistrationTarget>& snapshot);
     RegistrationResult scanToMap(const Eigen::Isometry3d& guess);
     bool looksWrong(const RegistrationResult& r) const;
     void recover(const Eigen::Isometry3d& prevPose, const Eigen::Isometry3d& predicted,
@@ -82,6 +104,15 @@ class LidarOdometry
     OdometryParams params_;
     mutable std::mutex mtx_;
     ObservationProcessor preprocessor_;
+    RangeFilter rangeFilter_;
+    BodyFilter bodyFilter_;
+    CloudMerger merger_;
+    MotionCompensation deskew_;
+    SensorPriors priors_;
+    PointCloud sensorPoints_, bodyPoints_;
+    MergedScan merged_;
+    std::size_t pendingRawPoints_ = 0;
+    std::chrono::steady_clock::time_point callbackStart_;
     Registration registration_;
     std::unique_ptr<LocalMap> map_;
     std::shared_ptr<const RegistrationTarget> mapTarget_;
@@ -89,6 +120,9 @@ class LidarOdometry
 
     PointCloud scan_, prevScan_, worldScan_;
     CloudTarget prevTarget_;
+    KdTree classicTree_;                     // classic GICP only
+    std::vector<Eigen::Matrix3d> scanCovs_;  // classic GICP only: per-point covariances
+    std::shared_ptr<const RegistrationTarget> classicMapBase_, classicMapTarget_;  // classic only
     bool havePrev_ = false;
     double prevStamp_ = 0;
     Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();

@@ -14,6 +14,8 @@ class ConstantVelocityModel
     /// Predicted T_prev_cur for a step of dt seconds (identity before the first update).
     Eigen::Isometry3d predict(double dt) const;
     bool valid() const { return valid_; }
+    /// Body twist per second [v; w] (translation first); zero before the first update.
+    const Eigen::Matrix<double, 6, 1>& twist() const { return twist_; }
 
    private:
     Eigen::Matrix<double, 6, 1> twist_ = Eigen::Matrix<double, 6, 1>::Zero();  // per second

@@ -1,5 +1,8 @@
 #pragma once
 #include <locus/maps/LocalMap.h>
+#include <locus/odometry/SensorPriors.h>
+#include <locus/preprocess/BodyFilter.h>
+#include <locus/preprocess/CloudMerger.h>
 #include <locus/preprocess/ObservationProcessor.h>
 #include <locus/registration/Registration.h>
 
@@ -41,10 +44,21 @@ struct RecoveryParams
     bool tryIdentity = true;
 };
 
+/// Motion-distortion correction of clouds with per-point time.
+struct DeskewParams
+{
+    bool enabled = true;
+    int bins = 256;  ///< motion samples over a sweep
+};
+
 struct OdometryParams
 {
     int threads = 1;
     ObservationProcessorParams preprocess;
+    BodyFilterParams bodyFilter;
+    CloudMergerParams lidars;
+    SensorPriorParams priors;
+    DeskewParams deskew;
     StageParams scanToScan;
     StageParams scanToMap;
     KeyframeParams keyframes;

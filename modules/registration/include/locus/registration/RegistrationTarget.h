@@ -57,4 +57,32 @@ class CloudTarget final : public RegistrationTarget
     std::vector<Eigen::Matrix3d> covs_;
 };
 
+/// Any target plus per-point covariances (classic GICP against a map: the covariances of the map
+/// points computed from their map neighbourhoods). Keeps the base target alive.
+class TargetWithCovariances final : public RegistrationTarget
+{
+   public:
+    TargetWithCovariances(std::shared_ptr<const RegistrationTarget> base,
+                          std::vector<Eigen::Matrix3d> covs)
+        : base_(std::move(base)), covs_(std::move(covs))
+    {
+    }
+    std::size_t size() const override { return base_->size(); }
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override
+    {
+        return base_->nearest(q, maxDist2, idx, dist2);
+    }
+    Eigen::Vector3d point(std::uint32_t i) const override { return base_->point(i); }
+    Eigen::Vector3d normal(std::uint32_t i) const override { return base_->normal(i); }
+    const Eigen::Matrix3d* covariance(std::uint32_t i) const override
+    {
+        return i < covs_.size() ? &covs_[i] : nullptr;
+    }
+    const RegistrationTarget* base() const { return base_.get(); }
+
+   private:
+    std::shared_ptr<const RegistrationTarget> base_;
+    std::vector<Eigen::Matrix3d> covs_;
+};
+
 }  // namespace locus

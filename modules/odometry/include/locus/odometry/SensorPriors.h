@@ -1,0 +1,76 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <deque>
+#include <string>
+
+namespace locus
+{
+/// Where the scan-to-scan prior of a scan came from (LOCUS 2.0 step 6, in priority order).
+enum class PriorSource
+{
+    Odometry,          ///< wheel / visual / kinematic odometry (6-DoF or 2D)
+    Imu,               ///< IMU orientation (rotation; translation from the motion model)
+    ConstantVelocity,  ///< lidar-only motion model
+    None,
+};
+const char* toString(PriorSource s);
+
+struct SensorPriorParams
+{
+    bool useOdometry = true;
+    bool useImu = true;
+    bool imuYawOnly = false;  ///< keep only the yaw of the IMU rotation (the original's yaw mode)
+    double freshness = 0.4;  ///< s: a source is healthy while its last message is younger than this
+    double maxExtrapolation = 0.05;  ///< s: how far past the newest sample a lookup may extrapolate
+    double bufferSeconds = 10.0;     ///< history kept
+};
+
+/// Buffers odometry and IMU messages and answers relative-motion queries between two scan stamps,
+/// interpolated at the stamps. A failed lookup never skips a scan (the original's bug): the caller
+/// falls back to the next source.
+class SensorPriors
+{
+   public:
+    explicit SensorPriors(const SensorPriorParams& p = {}) : p_(p) {}
+
+    /// Odometry pose T_odom_body at time t (any fixed odometry frame).
+    void addOdometry(double t, const Eigen::Isometry3d& T_odom_body);
+    /// IMU sample in the BODY frame: angular velocity, and the orientation if the device gives one.
+    void addImu(double t, const Eigen::Vector3d& gyroBody,
+                const Eigen::Quaterniond* orientationBody);
+
+    /// T_prev_cur from odometry between t0 and t1; false if either stamp cannot be looked up or the
+    /// source is stale at t1.
+    bool odometryDelta(double t0, double t1, Eigen::Isometry3d& delta) const;
+    /// Body rotation R_prev_cur from the IMU (orientation if present, else integrated gyro).
+    bool imuRotation(double t0, double t1, Eigen::Matrix3d& R) const;
+    /// Angular velocity (body frame) of the IMU sample nearest to t, if the IMU is fresh at t: the
+    /// de-skew rate over a sweep (samples inside a sweep may arrive after its scan).
+    bool angularVelocity(double t, Eigen::Vector3d& w) const;
+
+    bool odometryFresh(double t) const;
+    bool imuFresh(double t) const;
+    const SensorPriorParams& params() const { return p_; }
+
+   private:
+    struct OdomSample
+    {
+        double t;
+        Eigen::Isometry3d T;
+    };
+    struct ImuSample
+    {
+        double t;
+        Eigen::Vector3d w;
+        bool hasQ;
+        Eigen::Quaterniond q;
+    };
+    bool odometryAt(double t, Eigen::Isometry3d& T) const;
+    bool integrateGyro(double t0, double t1, Eigen::Matrix3d& R) const;
+
+    SensorPriorParams p_;
+    std::deque<OdomSample> odom_;
+    std::deque<ImuSample> imu_;
+};
+
+}  // namespace locus
