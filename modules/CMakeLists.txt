@@ -6,3 +6,4 @@ add_subdirectory(preprocess)    # observation processors: range filter, adaptive
 add_subdirectory(registration)  # GICP-from-normals / classic GICP / point-to-plane on Ceres
 add_subdirectory(maps)          # sliding-window local maps
 add_subdirectory(odometry)      # LOCUS 2.0 pipeline: LidarOdometry, parameters
+add_subdirectory(simulation)    # synthetic SubT runs: procedural worlds, moving VLP-16s, IMU, odometry

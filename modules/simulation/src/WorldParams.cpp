@@ -1,0 +1,63 @@
+#include <locus/common/Error.h>
+#include <locus/simulation/TubeWorld.h>
+#include <locus/simulation/UrbanWorld.h>
+#include <locus/simulation/WorldParams.h>
+
+#include <cmath>
+
+namespace locus::simulation
+{
+WorldKind parseWorldKind(const std::string& name)
+{
+    if (name == "tunnel") return WorldKind::Tunnel;
+    if (name == "cave") return WorldKind::Cave;
+    if (name == "urban") return WorldKind::Urban;
+    throw Error("world '" + name + "': expected tunnel, cave or urban");
+}
+
+std::string toString(WorldKind kind)
+{
+    switch (kind)
+    {
+        case WorldKind::Tunnel:
+            return "tunnel";
+        case WorldKind::Cave:
+            return "cave";
+        case WorldKind::Urban:
+            return "urban";
+    }
+    return "?";
+}
+
+namespace detail
+{
+void validate(const WorldParams& p)
+{
+    if (!(p.length > 0) || !std::isfinite(p.length) || p.length > 1e6)
+        throw Error("world length " + std::to_string(p.length) + ": must be in (0, 1e6] m");
+    if (!(p.pathHeight > 0.02 && p.pathHeight < 1.0))
+        throw Error("world pathHeight " + std::to_string(p.pathHeight) +
+                    ": the base_link height above the floor must be in (0.02, 1.0) m");
+    if (!(p.padding >= 5 && p.padding <= 1000))
+        throw Error("world padding " + std::to_string(p.padding) + ": must be in [5, 1000] m");
+    if (!(p.featuresPer100m >= 0 && p.featuresPer100m <= 200))
+        throw Error("world featuresPer100m " + std::to_string(p.featuresPer100m) +
+                    ": must be in [0, 200]");
+}
+}  // namespace detail
+
+std::unique_ptr<World> makeWorld(WorldKind kind, const WorldParams& params)
+{
+    switch (kind)
+    {
+        case WorldKind::Tunnel:
+            return TubeWorld::tunnel(params);
+        case WorldKind::Cave:
+            return TubeWorld::cave(params);
+        case WorldKind::Urban:
+            return UrbanWorld::build(params);
+    }
+    throw Error("unknown world kind");
+}
+
+}  // namespace locus::simulation
