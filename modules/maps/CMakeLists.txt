@@ -1,5 +1,8 @@
 # locus::maps — sliding-window local maps of points with normals (LOCUS 2.0 Sec. III-D): bounded
-# memory, registration targets that never block on a rebuild.
+# memory, registration targets. Three structures behind one interface (LocalMap, makeLocalMap):
+# double-buffered k-d tree with background rebuild ("mto"), incremental k-d tree (ikd-tree), voxel
+# hash map (KISS-ICP).
 locus_add_module(NAME maps
-  SOURCES src/LocalMap.cpp src/DoubleBufferedMap.cpp src/MapSnapshot.cpp
-  DEPENDS locus::common locus::registration Threads::Threads)
+  SOURCES src/LocalMap.cpp src/MapSnapshot.cpp src/DoubleBufferedMap.cpp src/IncrementalKdTree.cpp
+          src/IncrementalKdTreeMap.cpp src/VoxelHashMap.cpp
+  DEPENDS locus::common locus::registration nanoflann::nanoflann Threads::Threads)

@@ -1,8 +1,12 @@
+#include <locus/common/Error.h>
 #include <locus/maps/DoubleBufferedMap.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_set>
+#include <utility>
+
+#include "InputCheck.h"
 
 namespace locus
 {
@@ -18,63 +22,130 @@ void appendPoint(PointCloud& out, const PointCloud& in, std::size_t i)
     out.nz.push_back(in.nz[i]);
 }
 
-void appendCloud(PointCloud& out, const PointCloud& in)
+void reserveWithNormals(PointCloud& c, std::size_t n)
 {
-    for (std::size_t i = 0; i < in.size(); i++) appendPoint(out, in, i);
+    for (auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz}) v->reserve(n);
 }
 
-bool insideBox(const PointCloud& c, std::size_t i, const Eigen::Vector3d& ctr, double h)
-{
-    return std::abs(c.x[i] - ctr.x()) <= h && std::abs(c.y[i] - ctr.y()) <= h &&
-           std::abs(c.z[i] - ctr.z()) <= h;
-}
-
+/// Voxel key: 21 bits per axis (two's complement cell index, wrapped). Wrapping only merges voxels
+/// 2^21 cells apart (2 km at a 1 mm leaf), which never share a window.
 std::uint64_t voxelKey(float x, float y, float z, double inv)
 {
-    // 21 bits per axis, offset so that +-1e6 voxels fit.
-    const auto q = [inv](float v)
-    {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                          (1 << 20)) &
+    const auto q = [inv](float v) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv))) &
                0x1FFFFF;
     };
     return (q(x) << 42) | (q(y) << 21) | q(z);
 }
 
-/// Crop `base` to the window, then add `added` (in order), skipping points outside the window and
-/// points falling in an occupied voxel.
-PointCloud buildCloud(const PointCloud* base, const PointCloud& added, const Eigen::Vector3d& ctr,
-                      const LocalMapParams& p)
+bool removed(const PointCloud& c, std::size_t i, const std::optional<Eigen::AlignedBox3d>& keep,
+             const std::vector<DoubleBufferedMap::Removal>& rem)
+{
+    if (keep && !pointInBox(c.x[i], c.y[i], c.z[i], *keep)) return true;
+    for (const auto& r : rem)
+        if (r.ball ? pointInBall(c.x[i], c.y[i], c.z[i], r.center, r.radius2)
+                   : pointInBox(c.x[i], c.y[i], c.z[i], r.box))
+            return true;
+    return false;
+}
+
+/// The next snapshot's cloud: `base` without the removed points (crop to the windows seen, then the
+/// requested removals), plus `added` (already filtered by window and removals at request time).
+/// With de-duplication, `base` is sorted by voxel key with unique keys and so is the output.
+PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
+                      const std::optional<Eigen::AlignedBox3d>& keep,
+                      const std::vector<DoubleBufferedMap::Removal>& rem, const LocalMapParams& p)
 {
     PointCloud out;
-    const std::size_t nBase = base ? base->size() : 0;
-    out.reserve(nBase + added.size());
-    for (auto* v : {&out.nx, &out.ny, &out.nz}) v->reserve(nBase + added.size());
-    const double h = p.windowHalfSize;
-    const bool dedup = p.voxelLeaf > 0;
-    const double inv = dedup ? 1.0 / p.voxelLeaf : 0.0;
-    std::unordered_set<std::uint64_t> occupied;
-    if (dedup) occupied.reserve(2 * (nBase + added.size()));
-    for (std::size_t i = 0; i < nBase; i++)
-        if (insideBox(*base, i, ctr, h))
-        {
-            appendPoint(out, *base, i);
-            if (dedup) occupied.insert(voxelKey(base->x[i], base->y[i], base->z[i], inv));
-        }
-    for (std::size_t i = 0; i < added.size(); i++)
+    const std::size_t nb = base.size(), na = added.size();
+    std::vector<char> keepBase(nb);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < nb; i++)
     {
-        if (!insideBox(added, i, ctr, h)) continue;
-        if (dedup && !occupied.insert(voxelKey(added.x[i], added.y[i], added.z[i], inv)).second)
+        keepBase[i] = !removed(base, i, keep, rem);
+        kept += keepBase[i];
+    }
+    if (!(p.voxelLeaf > 0))
+    {
+        reserveWithNormals(out, kept + na);
+        for (std::size_t i = 0; i < nb; i++)
+            if (keepBase[i]) appendPoint(out, base, i);
+        for (std::size_t i = 0; i < na; i++) appendPoint(out, added, i);
+        return out;
+    }
+    const double inv = 1.0 / p.voxelLeaf;
+    auto baseKey = [&](std::size_t i) { return voxelKey(base.x[i], base.y[i], base.z[i], inv); };
+    // New points by (key, insertion order): the first new point of a voxel is the candidate.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> ak(na);
+    for (std::size_t i = 0; i < na; i++)
+        ak[i] = {voxelKey(added.x[i], added.y[i], added.z[i], inv), std::uint32_t(i)};
+    std::sort(ak.begin(), ak.end());
+    std::size_t m = 0;
+    for (std::size_t j = 0; j < na; j++)
+    {
+        if (j > 0 && ak[j].first == ak[j - 1].first) continue;
+        // Occupied by a surviving base point? (base keys are sorted and unique)
+        std::size_t lo = 0, hi = nb;
+        while (lo < hi)
+        {
+            const std::size_t mid = (lo + hi) / 2;
+            if (baseKey(mid) < ak[j].first)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        if (lo < nb && keepBase[lo] && baseKey(lo) == ak[j].first) continue;
+        ak[m++] = ak[j];
+    }
+    ak.resize(m);
+    reserveWithNormals(out, kept + m);
+    std::size_t i = 0, j = 0;
+    while (i < nb || j < m)
+    {
+        if (i < nb && !keepBase[i])
+        {
+            i++;
             continue;
-        appendPoint(out, added, i);
+        }
+        if (j >= m || (i < nb && baseKey(i) < ak[j].first))
+            appendPoint(out, base, i++);
+        else
+            appendPoint(out, added, ak[j++].second);
     }
     return out;
 }
+
+std::size_t cloudBytes(const PointCloud& c)
+{
+    std::size_t b = 0;
+    for (const auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz, &c.intensity, &c.time})
+        b += v->capacity() * sizeof(float);
+    return b;
+}
+
+void filterInPlace(PointCloud& c, const std::optional<Eigen::AlignedBox3d>& keep,
+                   const std::vector<DoubleBufferedMap::Removal>& rem)
+{
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < c.size(); i++)
+    {
+        if (removed(c, i, keep, rem)) continue;
+        c.x[w] = c.x[i];
+        c.y[w] = c.y[i];
+        c.z[w] = c.z[i];
+        c.nx[w] = c.nx[i];
+        c.ny[w] = c.ny[i];
+        c.nz[w] = c.nz[i];
+        w++;
+    }
+    for (auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz}) v->resize(w);
+}
 }  // namespace
 
-DoubleBufferedMap::DoubleBufferedMap(const LocalMapParams& params) : params_(params)
+DoubleBufferedMap::DoubleBufferedMap(const LocalMapParams& params)
+    : params_(params), window_(params.windowHalfSize, params.recenterDistance)
 {
-    active_ = std::make_shared<MapSnapshot>(PointCloud());
+    active_ = std::make_shared<MapSnapshot>(PointCloud(), params_.kdLeafMaxSize);
     worker_ = std::thread([this] { workerLoop(); });
 }
 
@@ -91,34 +162,64 @@ DoubleBufferedMap::~DoubleBufferedMap()
 void DoubleBufferedMap::insert(const PointCloud& pts)
 {
     if (pts.empty()) return;
+    detail::requireNormals(pts, "DoubleBufferedMap::insert");
     std::lock_guard<std::mutex> lk(mtx_);
-    centered_ = true;  // without updateRobotPosition() first, the window is centred at the origin
-    appendCloud(pending_, pts);
-    if (!jobRunning_ && !jobPending_) startRebuildLocked();
+    window_.ensureCentered();
+    const std::size_t before = pending_.size();
+    for (std::size_t i = 0; i < pts.size(); i++)
+        if (window_.contains(pts.x[i], pts.y[i], pts.z[i])) appendPoint(pending_, pts, i);
+    if (pending_.size() != before && !jobRunning_ && !jobPending_) startRebuildLocked();
 }
 
 void DoubleBufferedMap::updateRobotPosition(const Eigen::Vector3d& p)
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    if (!centered_)
-    {
-        center_ = p;
-        centered_ = true;
-        return;
-    }
-    if ((p - center_).cwiseAbs().maxCoeff() <= params_.recenterDistance) return;
-    center_ = p;
-    recropNeeded_ = true;
+    if (!window_.update(p)) return;
+    // Re-centred: everything present now must be cropped to the new box.
+    const Eigen::AlignedBox3d box = window_.box();
+    nextKeep_ = nextKeep_ ? nextKeep_->intersection(box) : box;
+    filterInPlace(pending_, box, {});
     if (!jobRunning_ && !jobPending_) startRebuildLocked();
+}
+
+void DoubleBufferedMap::removeLocked(const Removal& r)
+{
+    // Points pending now are removed now; points already in a snapshot (or handed to the running
+    // rebuild, hence in its output) at the next rebuild.
+    const std::vector<Removal> one{r};
+    filterInPlace(pending_, std::nullopt, one);
+    nextRemovals_.push_back(r);
+    if (!jobRunning_ && !jobPending_) startRebuildLocked();
+}
+
+void DoubleBufferedMap::removeBox(const Eigen::AlignedBox3d& box)
+{
+    Removal r;
+    r.box = box;
+    std::lock_guard<std::mutex> lk(mtx_);
+    removeLocked(r);
+}
+
+void DoubleBufferedMap::removeRadius(const Eigen::Vector3d& center, double radius)
+{
+    if (!(radius >= 0)) return;
+    Removal r;
+    r.ball = true;
+    r.center = center;
+    r.radius2 = radius * radius;
+    std::lock_guard<std::mutex> lk(mtx_);
+    removeLocked(r);
 }
 
 void DoubleBufferedMap::startRebuildLocked()
 {
-    // Caller holds mtx_ and no job is running: hand the pending points to the worker.
+    // Caller holds mtx_ and no job is queued or running: hand the pending work to the worker.
     std::swap(inFlight_, pending_);
     pending_.clear();
-    jobCenter_ = center_;
-    recropNeeded_ = false;
+    std::swap(jobRemovals_, nextRemovals_);
+    nextRemovals_.clear();
+    jobKeep_ = nextKeep_;
+    nextKeep_.reset();
     jobPending_ = true;
     cv_.notify_all();
 }
@@ -134,28 +235,51 @@ void DoubleBufferedMap::workerLoop()
         jobRunning_ = true;
         // The base is the newest finished snapshot (ready_ if not yet swapped in).
         std::shared_ptr<const MapSnapshot> base = ready_ ? ready_ : active_;
-        const Eigen::Vector3d ctr = jobCenter_;
+        jobBase_ = base;
         lk.unlock();
-        auto snap =
-            std::make_shared<MapSnapshot>(buildCloud(&base->cloud(), inFlight_, ctr, params_));
+        std::shared_ptr<const MapSnapshot> snap = std::make_shared<MapSnapshot>(
+            buildCloud(base->cloud(), inFlight_, jobKeep_, jobRemovals_, params_),
+            params_.kdLeafMaxSize);
         lk.lock();
         inFlight_.clear();
-        ready_ = std::move(snap);
+        jobRemovals_.clear();
+        jobKeep_.reset();
+        jobBase_.reset();
+        std::swap(ready_, snap);  // snap now holds a superseded, never-served snapshot (or null)
         rebuilds_++;
+        // Replay what was inserted or removed meanwhile.
+        if (!pending_.empty() || !nextRemovals_.empty() || nextKeep_) startRebuildLocked();
+        // Free superseded buffers outside the mutex, before reporting completion.
+        lk.unlock();
+        snap.reset();
+        base.reset();
+        lk.lock();
         jobRunning_ = false;
-        // Replay what was inserted meanwhile, or a re-crop requested meanwhile.
-        if (!pending_.empty() || recropNeeded_) startRebuildLocked();
         cv_.notify_all();
     }
 }
 
-void DoubleBufferedMap::swapIfReadyLocked()
+std::shared_ptr<const MapSnapshot> DoubleBufferedMap::newestFinished(
+    std::unique_lock<std::mutex>& lk) const
 {
+    if (params_.deterministic) cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
+    return ready_ ? ready_ : active_;
+}
+
+std::shared_ptr<const MapSnapshot> DoubleBufferedMap::snapshot()
+{
+    std::shared_ptr<const MapSnapshot> old;  // released after the mutex
+    std::unique_lock<std::mutex> lk(mtx_);
+    if (params_.deterministic) cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
     if (ready_)
     {
+        old = std::move(active_);
         active_ = std::move(ready_);
         ready_.reset();
     }
+    auto s = active_;
+    lk.unlock();
+    return s;
 }
 
 std::shared_ptr<const RegistrationTarget> DoubleBufferedMap::target()
@@ -163,19 +287,41 @@ std::shared_ptr<const RegistrationTarget> DoubleBufferedMap::target()
     return snapshot();
 }
 
-std::shared_ptr<const MapSnapshot> DoubleBufferedMap::snapshot()
+std::size_t DoubleBufferedMap::knn(const Eigen::Vector3f& q, std::size_t k,
+                                   std::vector<MapNeighbor>& out) const
 {
-    std::unique_lock<std::mutex> lk(mtx_);
-    if (params_.deterministic) cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
-    swapIfReadyLocked();
-    return active_;
+    std::shared_ptr<const MapSnapshot> s;
+    {
+        std::unique_lock<std::mutex> lk(mtx_);
+        s = newestFinished(lk);
+    }
+    return s->knn(q.data(), k, out);
+}
+
+std::size_t DoubleBufferedMap::radiusSearch(const Eigen::Vector3f& q, float radius,
+                                            std::vector<MapNeighbor>& out) const
+{
+    std::shared_ptr<const MapSnapshot> s;
+    {
+        std::unique_lock<std::mutex> lk(mtx_);
+        s = newestFinished(lk);
+    }
+    return s->radius(q.data(), radius, out);
 }
 
 void DoubleBufferedMap::sync()
 {
-    std::unique_lock<std::mutex> lk(mtx_);
-    cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
-    swapIfReadyLocked();
+    {
+        std::unique_lock<std::mutex> lk(mtx_);
+        cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
+    }
+    snapshot();
+}
+
+bool DoubleBufferedMap::rebuilding() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    return jobRunning_ || jobPending_;
 }
 
 std::size_t DoubleBufferedMap::size() const
@@ -185,27 +331,39 @@ std::size_t DoubleBufferedMap::size() const
     return newest->size() + inFlight_.size() + pending_.size();
 }
 
-std::size_t DoubleBufferedMap::memoryBytes() const
+MapMemory DoubleBufferedMap::memory() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    std::size_t b = active_->memoryBytes() + (ready_ ? ready_->memoryBytes() : 0);
-    for (const PointCloud* c : {&pending_, &inFlight_})
-        for (const auto* v : {&c->x, &c->y, &c->z, &c->nx, &c->ny, &c->nz})
-            b += v->capacity() * sizeof(float);
-    return b;
+    MapMemory m;
+    for (const MapSnapshot* s : {active_.get(), ready_.get(), jobBase_.get()})
+    {
+        if (!s || (s == jobBase_.get() && (s == active_.get() || s == ready_.get()))) continue;
+        const MapMemory sm = s->memory();
+        m.points += sm.points;
+        m.index += sm.index;
+    }
+    m.buffers = cloudBytes(pending_) + cloudBytes(inFlight_) +
+                (nextRemovals_.capacity() + jobRemovals_.capacity()) * sizeof(Removal);
+    return m;
 }
 
 void DoubleBufferedMap::exportPoints(PointCloud& out)
 {
     sync();
-    std::lock_guard<std::mutex> lk(mtx_);
-    out = active_->cloud();
+    std::shared_ptr<const MapSnapshot> s = snapshot();
+    out = s->cloud();
 }
 
 std::size_t DoubleBufferedMap::rebuilds() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
     return rebuilds_;
+}
+
+Eigen::Vector3d DoubleBufferedMap::windowCenter() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    return window_.center();
 }
 
 }  // namespace locus

@@ -1,51 +1,95 @@
 #pragma once
 #include <locus/maps/LocalMap.h>
 #include <locus/maps/MapSnapshot.h>
+#include <locus/maps/SlidingWindow.h>
 
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <thread>
+#include <vector>
 
 namespace locus
 {
-/// The paper's multi-threaded double-buffered map ("mto", LOCUS 2.0 Sec. III-D): queries go to the
-/// active snapshot while a background thread builds the next one (crop to the window around the
-/// robot, add the points inserted since, voxel de-duplication, k-d tree) and swaps it in. Points
-/// inserted during a rebuild are kept pending and replayed into the following one.
+/// The paper's multi-threaded double-buffered map ("mto", LOCUS 2.0 Sec. III-D). Queries go to the
+/// active snapshot (an immutable point buffer + k-d tree) while a background thread builds the next
+/// one from the newest finished snapshot: crop to the window (and apply the removals requested
+/// since), add the points inserted since, voxel de-duplication, nanoflann k-d tree; then it is
+/// swapped in. Points inserted during a rebuild are kept pending and replayed into the following
+/// one, so nothing is lost and at most one rebuild runs at a time.
+///
+/// De-duplication (params.voxelLeaf > 0) mirrors the original's octree map, where a point is added
+/// only to an empty leaf: a new point is dropped when, at the rebuild that indexes it, its voxel of
+/// edge voxelLeaf already holds a map point (or an earlier new point). The snapshot cloud is kept
+/// sorted by voxel key, so this check is a binary search (no hash set, no extra memory). The index
+/// itself stays a k-d tree (kdLeafMaxSize points per leaf): the leaf size of the paper's octree
+/// only matters through this de-duplication, which is what bounds the density and the memory.
+///
+/// Threading: every method is thread-safe. In real-time mode (params.deterministic = false),
+/// target(), knn() and radiusSearch() never wait for a rebuild: they take a mutex only to copy the
+/// snapshot pointer (writers hold it for at most one scan copy), and serve the last finished
+/// snapshot, so inserts and removals become visible one rebuild later. In deterministic mode they
+/// wait for the rebuild started before them. Superseded snapshots are freed outside the mutex.
 class DoubleBufferedMap final : public LocalMap
 {
    public:
     explicit DoubleBufferedMap(const LocalMapParams& params);
     ~DoubleBufferedMap() override;
+    DoubleBufferedMap(const DoubleBufferedMap&) = delete;
+    DoubleBufferedMap& operator=(const DoubleBufferedMap&) = delete;
 
     void insert(const PointCloud& worldPoints) override;
     void updateRobotPosition(const Eigen::Vector3d& p) override;
     std::shared_ptr<const RegistrationTarget> target() override;
     std::size_t size() const override;
-    std::size_t memoryBytes() const override;
+    MapMemory memory() const override;
     void exportPoints(PointCloud& out) override;
     void sync() override;
     std::size_t rebuilds() const override;
     const char* typeName() const override { return "double_buffered"; }
+    std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
+                    std::vector<MapNeighbor>& out) const override;
+    std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
+                             std::vector<MapNeighbor>& out) const override;
+    void removeBox(const Eigen::AlignedBox3d& box) override;
+    void removeRadius(const Eigen::Vector3d& center, double radius) override;
+    Eigen::Vector3d windowCenter() const override;
 
-    const Eigen::Vector3d& windowCenter() const { return center_; }
+    /// The newest finished snapshot, swapped in (waits for a running rebuild in deterministic
+    /// mode only).
     std::shared_ptr<const MapSnapshot> snapshot();
+    /// True while a rebuild is queued or running.
+    bool rebuilding() const;
+
+    /// A removal requested between two rebuilds (applied to the base snapshot of the next one).
+    struct Removal
+    {
+        bool ball = false;
+        Eigen::AlignedBox3d box;
+        Eigen::Vector3d center = Eigen::Vector3d::Zero();
+        double radius2 = 0;
+    };
 
    private:
     void startRebuildLocked();
     void workerLoop();
-    void swapIfReadyLocked();
+    std::shared_ptr<const MapSnapshot> newestFinished(std::unique_lock<std::mutex>& lk) const;
+    void removeLocked(const Removal& r);
 
     LocalMapParams params_;
     mutable std::mutex mtx_;
-    std::condition_variable cv_;
+    mutable std::condition_variable cv_;
     std::thread worker_;
-    bool stop_ = false, jobPending_ = false, jobRunning_ = false, recropNeeded_ = false;
+    bool stop_ = false, jobPending_ = false, jobRunning_ = false;
     std::shared_ptr<const MapSnapshot> active_, ready_;
-    PointCloud pending_;   // inserted, not yet handed to a rebuild
-    PointCloud inFlight_;  // handed to the running rebuild
-    Eigen::Vector3d center_ = Eigen::Vector3d::Zero(), jobCenter_ = Eigen::Vector3d::Zero();
-    bool centered_ = false;
+    std::shared_ptr<const MapSnapshot> jobBase_;  // base of the running rebuild (memory report)
+    PointCloud pending_;                          // inserted, not yet handed to a rebuild
+    PointCloud inFlight_;                         // handed to the running rebuild
+    // Removals and window crops requested since the last rebuild started, and those of the
+    // running rebuild. A crop keeps the intersection of the windows seen (a box).
+    std::vector<Removal> nextRemovals_, jobRemovals_;
+    std::optional<Eigen::AlignedBox3d> nextKeep_, jobKeep_;
+    SlidingWindow window_;
     std::size_t rebuilds_ = 0;
 };
 

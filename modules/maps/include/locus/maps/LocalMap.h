@@ -3,59 +3,126 @@
 #include <locus/registration/RegistrationTarget.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace locus
 {
-/// Parameters shared by every local map type.
+/// Parameters shared by every local map type, plus the parameters of each type (prefixed).
 struct LocalMapParams
 {
-    /// "double_buffered" (the paper's multi-threaded map "mto"); more types in later issues.
+    /// "double_buffered" (the paper's multi-threaded map "mto"), "ikd_tree" (incremental k-d tree,
+    /// Cai et al. 2021) or "voxel_hash" (hash of voxels, the structure of KISS-ICP / MOLA).
     std::string type = "double_buffered";
     /// Half-size of the box kept around the robot (m): the paper's 50 m map size.
     double windowHalfSize = 50.0;
     /// The window is re-centred on the robot once it moved this far (L-inf) from the centre; the
     /// points outside the new box are then dropped (paper Fig. 2: keep all until the boundary).
     double recenterDistance = 25.0;
-    /// Minimum spacing of map points (m): a new point whose voxel of this size already holds a map
-    /// point is not added (bounded density on revisits). 0 keeps every point.
+    /// On-insert downsampling resolution (m); 0 keeps every point. Its meaning per type:
+    /// double_buffered: a new point whose voxel of this size already holds a map point is not added
+    ///   (the original's octree map: a point is added only to an empty leaf, so this plays the
+    ///   role of the paper's octree leaf size 0.001 / 0.01 / 0.1 m);
+    /// ikd_tree: on-tree downsampling (ikd-tree paper): per voxel of this size only the point
+    ///   nearest the voxel centre is kept;
+    /// voxel_hash: minimum distance between two points of the same hash voxel (KISS-ICP).
     double voxelLeaf = 0.1;
-    /// true: target() waits for a rebuild started before it, so results do not depend on timing
-    /// (batch runs, bit-identical trajectories). false: real-time, target() never waits and serves
-    /// the last finished index.
+    /// double_buffered only. true: target() and searches wait for a rebuild started before them,
+    /// so results do not depend on timing (batch runs, bit-identical trajectories). false:
+    /// real-time, they never wait and serve the last finished index.
     bool deterministic = true;
+    /// double_buffered: maximum points per leaf of the nanoflann k-d tree (>= 1).
+    int kdLeafMaxSize = 10;
+    /// ikd_tree: a subtree is rebuilt when more than this fraction of its nodes are deleted
+    /// (the paper's alpha_del), in (0, 1).
+    double ikdDeleteRatio = 0.5;
+    /// ikd_tree: a subtree is rebuilt when one child holds more than this fraction of its other
+    /// nodes (the paper's alpha_bal), in [0.5, 1).
+    double ikdBalanceRatio = 0.6;
+    /// voxel_hash: edge of a hash voxel (m), > 0 (KISS-ICP uses max_range / 100, i.e. ~1 m).
+    double voxelSize = 1.0;
+    /// voxel_hash: maximum points per voxel (KISS-ICP: 20), in [1, 65535].
+    int voxelMaxPoints = 20;
+};
+
+/// One search result: a map point, its normal (as inserted) and its squared distance to the query.
+struct MapNeighbor
+{
+    Eigen::Vector3f point = Eigen::Vector3f::Zero();
+    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+    float dist2 = 0;
+};
+
+/// Heap bytes held by a map, by purpose (vector capacities and allocator pools, not sizes).
+struct MapMemory
+{
+    std::size_t points = 0;   ///< coordinates + normals
+    std::size_t index = 0;    ///< search structure (tree nodes, hash table, index arrays)
+    std::size_t buffers = 0;  ///< pending insertions, scratch space, free lists
+    std::size_t total() const { return points + index + buffers; }
 };
 
 /// A sliding-window map of world-frame points with normals (normals are never recomputed: LOCUS
-/// 2.0). Not thread-safe for writers: one thread inserts/updates; target() snapshots are immutable
-/// and may be queried from any thread while the map keeps changing.
+/// 2.0). It holds only points inside the window box (centre +- windowHalfSize): inserted points
+/// outside it are ignored, and when the robot moved more than recenterDistance from the centre the
+/// box is re-centred on the robot and the points outside it are dropped. Before the first
+/// updateRobotPosition() the window is centred at the origin.
+///
+/// Threading: one thread modifies the map (insert, update, remove). DoubleBufferedMap is fully
+/// thread-safe (searches and target() may run on any thread while the map changes). For the other
+/// types, searches and target() queries are const and may run concurrently with each other, but
+/// not with a modification: call them between modifications (what LidarOdometry does).
 class LocalMap
 {
    public:
     virtual ~LocalMap() = default;
 
-    /// Adds points with normals, already in the world frame.
+    /// Adds points with normals, already in the world frame. Throws locus::Error when the cloud
+    /// has no normals or inconsistent channels.
     virtual void insert(const PointCloud& worldPoints) = 0;
     /// Reports the robot position; slides the window when it crossed the re-centre distance.
     virtual void updateRobotPosition(const Eigen::Vector3d& p) = 0;
-    /// The current registration target (immutable snapshot, shared).
+    /// The current registration target: nearest() within a maximum distance, point()/normal() by
+    /// the returned index. DoubleBufferedMap: an immutable shared snapshot, valid on any thread for
+    /// as long as it is held. Other types: a view of the live structure (indices and answers are
+    /// valid until the next modification; the view must not outlive the map).
     virtual std::shared_ptr<const RegistrationTarget> target() = 0;
-    /// Points currently in the map (including ones not yet indexed).
+    /// Points currently in the map (exact after sync()).
     virtual std::size_t size() const = 0;
     /// Heap bytes held by the map (points, normals, indices, buffers).
-    virtual std::size_t memoryBytes() const = 0;
-    /// Copy of all map points (for export).
+    virtual MapMemory memory() const = 0;
+    std::size_t memoryBytes() const { return memory().total(); }
+    /// Copy of all map points with normals (for export). Order is unspecified.
     virtual void exportPoints(PointCloud& out) = 0;
-    /// Blocks until background work is done.
+    /// Blocks until background work is done (no-op for single-threaded maps).
     virtual void sync() = 0;
-    /// Number of index rebuilds so far.
+    /// Number of index (re)builds so far: snapshots for double_buffered, partial subtree rebuilds
+    /// for ikd_tree, 0 for voxel_hash (its index is never rebuilt).
     virtual std::size_t rebuilds() const = 0;
     virtual const char* typeName() const = 0;
+
+    /// The k nearest map points to `query` (exact), sorted by increasing distance; returns how many
+    /// were found (< k only when the map holds fewer points). `out` is resized, its capacity
+    /// reused.
+    virtual std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
+                            std::vector<MapNeighbor>& out) const = 0;
+    /// All map points at distance < radius from `query` (exact), sorted by increasing distance.
+    virtual std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
+                                     std::vector<MapNeighbor>& out) const = 0;
+    /// Removes the map points inside the closed box (DoubleBufferedMap: effective at the next
+    /// rebuild, which this call starts).
+    virtual void removeBox(const Eigen::AlignedBox3d& box) = 0;
+    /// Removes the map points at distance <= radius from `center`.
+    virtual void removeRadius(const Eigen::Vector3d& center, double radius) = 0;
+    /// Centre of the current window.
+    virtual Eigen::Vector3d windowCenter() const = 0;
 };
 
-/// Creates the map named by params.type (throws locus::Error for an unknown type).
+/// Creates the map named by params.type. Throws locus::Error for an unknown type or an invalid
+/// parameter (the message names the field).
 std::unique_ptr<LocalMap> makeLocalMap(const LocalMapParams& params);
 
 }  // namespace locus

@@ -1,0 +1,140 @@
+#pragma once
+#include <locus/common/PointCloud.h>
+#include <locus/maps/LocalMap.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace locus
+{
+/// Incremental k-d tree written from the description of ikd-tree (Cai, Xu, Zhang, "ikd-Tree: An
+/// Incremental K-D Tree for Robotic Applications", 2021):
+/// - every node stores one point (with its normal), its split axis, the size of its subtree, the
+///   number of deleted nodes in it and the bounding box of the subtree's live points ("range");
+/// - insertion descends by the split axes and attaches a leaf (O(log n));
+/// - deletion is lazy: a node is labelled deleted; a box (or ball) deletion labels a whole subtree
+///   in O(1) when its range lies inside the region ("tree deleted" label, pushed down to the
+///   children only when a later insertion descends there);
+/// - partial re-balancing: after each insertion or deletion, a subtree on the touched path is
+///   rebuilt (flattened and split at medians) when it violates the paper's criteria: the
+///   alpha-balance criterion max(|left|, |right|) <= balanceRatio (|T| - 1) or the deleted
+///   criterion deleted(T) <= deleteRatio |T| (defaults 0.6 and 0.5, as in the paper). Subtrees
+///   below 10 nodes are exempt from both (a 2-node tree can never be 0.6-balanced), except that a
+///   fully deleted subtree is always freed;
+/// - optional on-tree downsampling (the paper's "box-wise downsampling"): with a leaf l > 0, a new
+///   point whose voxel of edge l already holds points is kept only if it is nearer the voxel
+///   centre than all of them, which are then deleted, so each voxel keeps the point nearest its
+///   centre.
+/// Searches prune by the ranges (not by the split planes), so they are exact whatever the shape of
+/// the tree. Deviation from the paper: rebuilds always run on the calling thread (the paper hands
+/// large subtrees to a second thread and replays an operation log); DoubleBufferedMap is this
+/// project's background-rebuild map.
+///
+/// Threading: const methods only read (no lazy label is pushed down by a search), so any number
+/// of threads may search concurrently; modifications need exclusive access. Node indices returned
+/// by nearest() are valid until the next modification.
+class IncrementalKdTree
+{
+   public:
+    struct Params
+    {
+        double deleteRatio = 0.5;   ///< alpha_del, in (0, 1)
+        double balanceRatio = 0.6;  ///< alpha_bal, in [0.5, 1)
+        double downsampleLeaf = 0;  ///< on-tree downsampling voxel edge (m), 0 = off
+    };
+    static constexpr std::uint32_t kMinRebuildSize = 10;
+
+    explicit IncrementalKdTree(const Params& params);
+
+    /// Inserts one point with its normal; returns false when downsampling rejected it.
+    bool insert(const float* p, const float* n);
+    /// Lazy deletions; each returns the number of points removed.
+    std::size_t removeBox(const Eigen::AlignedBox3d& box);
+    std::size_t removeBall(const Eigen::Vector3d& center, double radius);
+    /// Removes every point outside the closed box (the sliding window).
+    std::size_t removeOutside(const Eigen::AlignedBox3d& box);
+    void clear();
+
+    /// Live (not deleted) points.
+    std::size_t size() const;
+    /// Nodes in the tree, deleted ones included.
+    std::size_t nodeCount() const;
+    /// Nearest live point with squared distance <= maxDist2 (returns its node index).
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const;
+    std::size_t knn(const float* q, std::size_t k, std::vector<MapNeighbor>& out) const;
+    /// Live points at squared distance < radius^2.
+    std::size_t radius(const float* q, float radius, std::vector<MapNeighbor>& out) const;
+    const float* point(std::uint32_t idx) const { return nodes_[idx].p; }
+    const float* normal(std::uint32_t idx) const { return &normals_[3 * std::size_t(idx)]; }
+    /// Appends the live points with normals to `out`.
+    void exportPoints(PointCloud& out) const;
+
+    /// Subtree rebuilds so far and points they re-inserted in total.
+    std::size_t rebuilds() const { return rebuilds_; }
+    std::size_t rebuiltPoints() const { return rebuiltPoints_; }
+    /// Depth of the deepest node (0 for an empty tree).
+    int height() const;
+    /// Recomputes sizes, deleted counts and ranges from scratch and compares them with the stored
+    /// ones (tests). Returns false on the first mismatch.
+    bool checkInvariants() const;
+    MapMemory memory() const;
+
+   private:
+    static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
+    struct Node  // the normal lives in normals_ (not needed while descending)
+    {
+        float p[3];
+        float lo[3], hi[3];  ///< bounding box of the live points of the subtree (lo > hi: none)
+        std::uint32_t left = kNil, right = kNil;
+        std::uint32_t size = 1;     ///< nodes in the subtree
+        std::uint32_t invalid = 0;  ///< deleted nodes in the subtree
+        std::uint8_t axis = 0;
+        bool deleted = false;
+        bool treeDeleted = false;  ///< lazy label: every node below is deleted too
+    };
+
+    std::uint32_t allocNode(const float* p, const float* n, std::uint8_t axis);
+    void pushDown(Node& nd);
+    void markTreeDeleted(Node& nd);
+    void pullUp(Node& nd);
+    bool violates(const Node& nd) const;
+    std::uint32_t rebuild(std::uint32_t n);
+    std::uint32_t buildBalanced(std::size_t b, std::size_t e);
+    void insertRaw(const float* p, const float* n);
+    template <class Region>
+    void removeRec(std::uint32_t& slot, const Region& r, std::size_t& removed);
+    template <class Region>
+    std::size_t removeRegion(const Region& r);
+    template <class Visit>
+    void visitCell(std::uint32_t n, const float* lo, const float* hi, Visit&& v) const;
+    void knnRec(std::uint32_t n, const float* q, std::size_t k,
+                std::vector<std::pair<float, std::uint32_t>>& heap) const;
+    void nearestRec(std::uint32_t n, const float* q, float& best, std::uint32_t& bestIdx,
+                    bool& found) const;
+    void radiusRec(std::uint32_t n, const float* q, float r2, std::vector<MapNeighbor>& out) const;
+    float boxDist2(const Node& nd, const float* q) const;
+    bool checkRec(std::uint32_t n, bool dead, std::uint32_t& size, std::uint32_t& invalid,
+                  float* lo, float* hi) const;
+    int heightRec(std::uint32_t n) const;
+
+    Params params_;
+    std::vector<Node> nodes_;          // node pool (indices are stable)
+    std::vector<float> normals_;       // 3 per node slot
+    std::vector<std::uint32_t> free_;  // free node slots
+    std::uint32_t root_ = kNil;
+    std::size_t rebuilds_ = 0, rebuiltPoints_ = 0;
+    // Reused scratch buffers.
+    struct BuildPoint  // compact copy of a live node for the median splits of a rebuild
+    {
+        float p[3];
+        std::uint32_t idx;
+    };
+    std::vector<std::uint32_t> path_;
+    std::vector<BuildPoint> build_;
+    std::vector<std::pair<std::uint32_t, bool>> stack_;
+};
+
+}  // namespace locus

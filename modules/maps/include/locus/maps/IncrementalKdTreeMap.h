@@ -1,0 +1,83 @@
+#pragma once
+#include <locus/maps/IncrementalKdTree.h>
+#include <locus/maps/LocalMap.h>
+#include <locus/maps/SlidingWindow.h>
+
+namespace locus
+{
+/// Sliding-window local map on an incremental k-d tree (ikd-tree, Cai et al. 2021, as used by
+/// FAST-LIO2): points go straight into the tree (with on-tree downsampling at params.voxelLeaf),
+/// and when the window re-centres everything outside the new box is deleted lazily, then the
+/// violating subtrees are rebuilt (LOCUS 2.0's ikd-tree variant: delete 0.5, balance 0.6).
+///
+/// Threading: single-threaded structure. target() is a view of the live tree: query it (from
+/// any number of threads) only between modifications, and do not keep it beyond the map.
+class IncrementalKdTreeMap final : public LocalMap
+{
+   public:
+    explicit IncrementalKdTreeMap(const LocalMapParams& params);
+
+    void insert(const PointCloud& worldPoints) override;
+    void updateRobotPosition(const Eigen::Vector3d& p) override;
+    std::shared_ptr<const RegistrationTarget> target() override;
+    std::size_t size() const override { return tree_.size(); }
+    MapMemory memory() const override { return tree_.memory(); }
+    void exportPoints(PointCloud& out) override;
+    void sync() override {}
+    std::size_t rebuilds() const override { return tree_.rebuilds(); }
+    const char* typeName() const override { return "ikd_tree"; }
+    std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
+                    std::vector<MapNeighbor>& out) const override
+    {
+        return tree_.knn(query.data(), k, out);
+    }
+    std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
+                             std::vector<MapNeighbor>& out) const override
+    {
+        return tree_.radius(query.data(), radius, out);
+    }
+    void removeBox(const Eigen::AlignedBox3d& box) override { tree_.removeBox(box); }
+    void removeRadius(const Eigen::Vector3d& center, double radius) override
+    {
+        tree_.removeBall(center, radius);
+    }
+    Eigen::Vector3d windowCenter() const override { return window_.center(); }
+
+    const IncrementalKdTree& tree() const { return tree_; }
+
+   private:
+    /// RegistrationTarget view of the live tree (indices = node slots).
+    class View final : public RegistrationTarget
+    {
+       public:
+        explicit View(const IncrementalKdTree& t) : t_(t) {}
+        std::size_t size() const override { return t_.size(); }
+        bool nearest(const float* q, float maxDist2, std::uint32_t& idx,
+                     float& dist2) const override
+        {
+            return t_.nearest(q, maxDist2, idx, dist2);
+        }
+        Eigen::Vector3d point(std::uint32_t i) const override
+        {
+            const float* p = t_.point(i);
+            return {p[0], p[1], p[2]};
+        }
+        Eigen::Vector3d normal(std::uint32_t i) const override
+        {
+            const float* n = t_.normal(i);
+            return {n[0], n[1], n[2]};
+        }
+
+       private:
+        const IncrementalKdTree& t_;
+    };
+
+    static IncrementalKdTree::Params treeParams(const LocalMapParams& p);
+
+    LocalMapParams params_;
+    SlidingWindow window_;
+    IncrementalKdTree tree_;
+    View view_;
+};
+
+}  // namespace locus

@@ -1,0 +1,626 @@
+#include <locus/common/Error.h>
+#include <locus/maps/IncrementalKdTree.h>
+#include <locus/maps/SlidingWindow.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "Regions.h"
+
+namespace locus
+{
+namespace
+{
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+template <class N>
+bool hasLive(const N& nd)
+{
+    return nd.invalid < nd.size;
+}
+
+/// Voxel cell of the on-tree downsampling: membership by the integer cell index, pruning by the
+/// cell's bounds slightly enlarged (so that rounding in floor(x / l) never prunes a member).
+struct CellRegion
+{
+    std::int64_t k[3];
+    double inv;
+    float lo[3], hi[3];
+    bool disjoint(const float* rlo, const float* rhi) const
+    {
+        for (int a = 0; a < 3; a++)
+            if (rhi[a] < lo[a] || rlo[a] > hi[a]) return true;
+        return false;
+    }
+    bool covers(const float*, const float*) const { return false; }
+    bool contains(const float* p) const
+    {
+        for (int a = 0; a < 3; a++)
+            if (static_cast<std::int64_t>(std::floor(double(p[a]) * inv)) != k[a]) return false;
+        return true;
+    }
+};
+
+CellRegion cellOf(const float* p, double leaf)
+{
+    CellRegion c;
+    c.inv = 1.0 / leaf;
+    const double pad = 1e-6 * leaf;
+    for (int a = 0; a < 3; a++)
+    {
+        c.k[a] = static_cast<std::int64_t>(std::floor(double(p[a]) * c.inv));
+        c.lo[a] = static_cast<float>(double(c.k[a]) * leaf - pad - 1e-9);
+        c.hi[a] = static_cast<float>(double(c.k[a] + 1) * leaf + pad + 1e-9);
+    }
+    return c;
+}
+}  // namespace
+
+IncrementalKdTree::IncrementalKdTree(const Params& params) : params_(params)
+{
+    if (!(params.deleteRatio > 0 && params.deleteRatio < 1))
+        throw Error("IncrementalKdTree: deleteRatio must be in (0, 1)");
+    if (!(params.balanceRatio >= 0.5 && params.balanceRatio < 1))
+        throw Error("IncrementalKdTree: balanceRatio must be in [0.5, 1)");
+    if (!(params.downsampleLeaf >= 0))
+        throw Error("IncrementalKdTree: downsampleLeaf must be >= 0");
+}
+
+void IncrementalKdTree::clear()
+{
+    nodes_.clear();
+    normals_.clear();
+    free_.clear();
+    root_ = kNil;
+}
+
+std::size_t IncrementalKdTree::size() const
+{
+    return root_ == kNil ? 0 : nodes_[root_].size - nodes_[root_].invalid;
+}
+
+std::size_t IncrementalKdTree::nodeCount() const
+{
+    return root_ == kNil ? 0 : nodes_[root_].size;
+}
+
+std::uint32_t IncrementalKdTree::allocNode(const float* p, const float* n, std::uint8_t axis)
+{
+    std::uint32_t i;
+    if (!free_.empty())
+    {
+        i = free_.back();
+        free_.pop_back();
+    }
+    else
+    {
+        if (nodes_.size() >= kNil) throw Error("IncrementalKdTree: too many nodes");
+        i = static_cast<std::uint32_t>(nodes_.size());
+        nodes_.emplace_back();
+        normals_.resize(normals_.size() + 3);
+    }
+    Node& nd = nodes_[i];
+    nd = Node();
+    for (int a = 0; a < 3; a++)
+    {
+        nd.p[a] = p[a];
+        normals_[3 * std::size_t(i) + a] = n[a];
+        nd.lo[a] = nd.hi[a] = p[a];
+    }
+    nd.axis = axis;
+    return i;
+}
+
+void IncrementalKdTree::markTreeDeleted(Node& nd)
+{
+    nd.treeDeleted = true;
+    nd.deleted = true;
+    nd.invalid = nd.size;
+    for (int a = 0; a < 3; a++)
+    {
+        nd.lo[a] = kInf;
+        nd.hi[a] = -kInf;
+    }
+}
+
+void IncrementalKdTree::pushDown(Node& nd)
+{
+    // The paper's lazy label: hand "whole subtree deleted" to the children before descending.
+    if (!nd.treeDeleted) return;
+    for (std::uint32_t c : {nd.left, nd.right})
+        if (c != kNil) markTreeDeleted(nodes_[c]);
+    nd.treeDeleted = false;
+}
+
+void IncrementalKdTree::pullUp(Node& nd)
+{
+    nd.size = 1;
+    nd.invalid = nd.deleted ? 1 : 0;
+    for (int a = 0; a < 3; a++)
+    {
+        nd.lo[a] = nd.deleted ? kInf : nd.p[a];
+        nd.hi[a] = nd.deleted ? -kInf : nd.p[a];
+    }
+    for (std::uint32_t c : {nd.left, nd.right})
+    {
+        if (c == kNil) continue;
+        const Node& ch = nodes_[c];
+        nd.size += ch.size;
+        nd.invalid += ch.invalid;
+        if (!hasLive(ch)) continue;
+        for (int a = 0; a < 3; a++)
+        {
+            nd.lo[a] = std::min(nd.lo[a], ch.lo[a]);
+            nd.hi[a] = std::max(nd.hi[a], ch.hi[a]);
+        }
+    }
+}
+
+bool IncrementalKdTree::violates(const Node& nd) const
+{
+    if (nd.invalid == nd.size) return true;  // nothing alive: free it
+    if (nd.size < kMinRebuildSize) return false;
+    // Deleted criterion (ikd-tree eq. 2): too many deleted nodes.
+    if (double(nd.invalid) > params_.deleteRatio * double(nd.size)) return true;
+    // alpha-balance criterion (eq. 1).
+    const std::uint32_t l = nd.left == kNil ? 0 : nodes_[nd.left].size;
+    const std::uint32_t r = nd.right == kNil ? 0 : nodes_[nd.right].size;
+    return double(std::max(l, r)) > params_.balanceRatio * double(nd.size - 1);
+}
+
+std::uint32_t IncrementalKdTree::rebuild(std::uint32_t n)
+{
+    // Flatten: live nodes are copied (point + slot) to build_, deleted ones (and everything under
+    // a tree-deleted label) go back to the free list.
+    build_.clear();
+    stack_.clear();
+    stack_.push_back({n, false});
+    while (!stack_.empty())
+    {
+        const auto [i, deadAbove] = stack_.back();
+        stack_.pop_back();
+        const Node& nd = nodes_[i];
+        const bool dead = deadAbove || nd.treeDeleted;
+        if (dead || nd.deleted)
+            free_.push_back(i);
+        else
+            build_.push_back({{nd.p[0], nd.p[1], nd.p[2]}, i});
+        if (nd.left != kNil) stack_.push_back({nd.left, dead});
+        if (nd.right != kNil) stack_.push_back({nd.right, dead});
+    }
+    rebuilds_++;
+    rebuiltPoints_ += build_.size();
+    return buildBalanced(0, build_.size());
+}
+
+std::uint32_t IncrementalKdTree::buildBalanced(std::size_t b, std::size_t e)
+{
+    if (b >= e) return kNil;
+    // Split on the axis of largest extent, at the median; the node keeps its slot and point. The
+    // extent is also the subtree's range (all its points are live).
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (std::size_t i = b; i < e; i++)
+    {
+        const float* p = build_[i].p;
+        for (int a = 0; a < 3; a++)
+        {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
+    }
+    int axis = 0;
+    for (int a = 1; a < 3; a++)
+        if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+    const std::size_t mid = b + (e - b) / 2;
+    if (e - b > 2)
+        std::nth_element(build_.begin() + b, build_.begin() + mid, build_.begin() + e,
+                         [axis](const BuildPoint& u, const BuildPoint& v)
+                         { return u.p[axis] < v.p[axis]; });
+    const std::uint32_t n = build_[mid].idx;
+    const std::uint32_t l = buildBalanced(b, mid);
+    const std::uint32_t r = buildBalanced(mid + 1, e);
+    Node& nd = nodes_[n];
+    nd.left = l;
+    nd.right = r;
+    nd.axis = static_cast<std::uint8_t>(axis);
+    nd.deleted = false;
+    nd.treeDeleted = false;
+    nd.size = static_cast<std::uint32_t>(e - b);
+    nd.invalid = 0;
+    for (int a = 0; a < 3; a++)
+    {
+        nd.lo[a] = lo[a];
+        nd.hi[a] = hi[a];
+    }
+    return n;
+}
+
+void IncrementalKdTree::insertRaw(const float* p, const float* nrm)
+{
+    if (root_ == kNil)
+    {
+        root_ = allocNode(p, nrm, 0);
+        return;
+    }
+    // Allocate first: the pool may grow, references below stay valid.
+    std::uint32_t cur = root_;
+    const std::uint32_t leaf = allocNode(p, nrm, 0);
+    path_.clear();
+    for (;;)
+    {
+        Node& nd = nodes_[cur];
+        pushDown(nd);
+        path_.push_back(cur);
+        std::uint32_t& child = p[nd.axis] < nd.p[nd.axis] ? nd.left : nd.right;
+        if (child == kNil)
+        {
+            child = leaf;
+            nodes_[leaf].axis = static_cast<std::uint8_t>((nd.axis + 1) % 3);
+            break;
+        }
+        cur = child;
+    }
+    for (std::uint32_t i : path_)
+    {
+        Node& nd = nodes_[i];
+        nd.size++;
+        for (int a = 0; a < 3; a++)
+        {
+            nd.lo[a] = std::min(nd.lo[a], p[a]);
+            nd.hi[a] = std::max(nd.hi[a], p[a]);
+        }
+    }
+    // Re-balance at the highest violating node of the path (one rebuild covers the rest).
+    for (std::size_t d = 0; d < path_.size(); d++)
+    {
+        if (!violates(nodes_[path_[d]])) continue;
+        std::uint32_t& slot =
+            d == 0 ? root_
+                   : (nodes_[path_[d - 1]].left == path_[d] ? nodes_[path_[d - 1]].left
+                                                            : nodes_[path_[d - 1]].right);
+        slot = rebuild(path_[d]);
+        // The rebuild freed the deleted nodes of that subtree: refresh the ancestors' counts.
+        for (std::size_t a = d; a-- > 0;) pullUp(nodes_[path_[a]]);
+        break;
+    }
+}
+
+bool IncrementalKdTree::insert(const float* p, const float* n)
+{
+    if (params_.downsampleLeaf > 0 && root_ != kNil)
+    {
+        const CellRegion cell = cellOf(p, params_.downsampleLeaf);
+        double c[3], dNew = 0;
+        for (int a = 0; a < 3; a++)
+        {
+            c[a] = (double(cell.k[a]) + 0.5) * params_.downsampleLeaf;
+            dNew += (double(p[a]) - c[a]) * (double(p[a]) - c[a]);
+        }
+        double best = std::numeric_limits<double>::infinity();
+        bool any = false;
+        visitCell(root_, cell.lo, cell.hi,
+                  [&](const Node& nd)
+                  {
+                      if (!cell.contains(nd.p)) return;
+                      double d = 0;
+                      for (int a = 0; a < 3; a++)
+                          d += (double(nd.p[a]) - c[a]) * (double(nd.p[a]) - c[a]);
+                      best = std::min(best, d);
+                      any = true;
+                  });
+        if (any)
+        {
+            if (!(dNew < best)) return false;
+            removeRegion(cell);
+        }
+    }
+    insertRaw(p, n);
+    return true;
+}
+
+template <class Visit>
+void IncrementalKdTree::visitCell(std::uint32_t n, const float* lo, const float* hi,
+                                  Visit&& v) const
+{
+    if (n == kNil) return;
+    const Node& nd = nodes_[n];
+    if (!hasLive(nd)) return;
+    for (int a = 0; a < 3; a++)
+        if (nd.hi[a] < lo[a] || nd.lo[a] > hi[a]) return;
+    if (!nd.deleted) v(nd);
+    visitCell(nd.left, lo, hi, v);
+    visitCell(nd.right, lo, hi, v);
+}
+
+template <class Region>
+void IncrementalKdTree::removeRec(std::uint32_t& slot, const Region& r, std::size_t& removed)
+{
+    const std::uint32_t n = slot;
+    if (n == kNil) return;
+    Node& nd = nodes_[n];  // the pool does not grow during a removal
+    if (!hasLive(nd) || r.disjoint(nd.lo, nd.hi)) return;
+    if (r.covers(nd.lo, nd.hi))
+    {
+        removed += nd.size - nd.invalid;
+        markTreeDeleted(nd);
+    }
+    else
+    {
+        // A subtree with live points carries no tree-deleted label, so children are up to date.
+        if (!nd.deleted && r.contains(nd.p))
+        {
+            nd.deleted = true;
+            removed++;
+        }
+        removeRec(nd.left, r, removed);
+        removeRec(nd.right, r, removed);
+        pullUp(nd);
+    }
+    // Bottom-up partial re-balancing of the touched subtrees.
+    if (violates(nd)) slot = rebuild(n);
+}
+
+template <class Region>
+std::size_t IncrementalKdTree::removeRegion(const Region& r)
+{
+    std::size_t removed = 0;
+    removeRec(root_, r, removed);
+    return removed;
+}
+
+std::size_t IncrementalKdTree::removeBox(const Eigen::AlignedBox3d& box)
+{
+    return removeRegion(detail::BoxRegion{box});
+}
+
+std::size_t IncrementalKdTree::removeBall(const Eigen::Vector3d& center, double radius)
+{
+    if (!(radius >= 0)) return 0;
+    return removeRegion(detail::BallRegion{center, radius * radius});
+}
+
+std::size_t IncrementalKdTree::removeOutside(const Eigen::AlignedBox3d& box)
+{
+    return removeRegion(detail::OutsideRegion{detail::BoxRegion{box}});
+}
+
+float IncrementalKdTree::boxDist2(const Node& nd, const float* q) const
+{
+    // Lower bound of the float squared distance to any live point of the subtree (float rounding
+    // is monotonic, so this never exceeds squaredDistance() of such a point).
+    float d2 = 0;
+    for (int a = 0; a < 3; a++)
+    {
+        float g = 0;
+        if (q[a] < nd.lo[a])
+            g = nd.lo[a] - q[a];
+        else if (q[a] > nd.hi[a])
+            g = q[a] - nd.hi[a];
+        d2 += g * g;
+    }
+    return d2;
+}
+
+void IncrementalKdTree::knnRec(std::uint32_t n, const float* q, std::size_t k,
+                               std::vector<std::pair<float, std::uint32_t>>& heap) const
+{
+    const Node& nd = nodes_[n];
+    if (!nd.deleted)
+    {
+        const float d2 = squaredDistance(q, nd.p[0], nd.p[1], nd.p[2]);
+        if (heap.size() < k)
+        {
+            heap.push_back({d2, n});
+            std::push_heap(heap.begin(), heap.end());
+        }
+        else if (d2 < heap.front().first)
+        {
+            std::pop_heap(heap.begin(), heap.end());
+            heap.back() = {d2, n};
+            std::push_heap(heap.begin(), heap.end());
+        }
+    }
+    std::uint32_t c[2] = {nd.left, nd.right};
+    float d[2] = {kInf, kInf};
+    for (int j = 0; j < 2; j++)
+        if (c[j] != kNil && hasLive(nodes_[c[j]])) d[j] = boxDist2(nodes_[c[j]], q);
+    if (d[1] < d[0])
+    {
+        std::swap(c[0], c[1]);
+        std::swap(d[0], d[1]);
+    }
+    for (int j = 0; j < 2; j++)
+    {
+        if (d[j] == kInf) continue;
+        if (heap.size() == k && d[j] > heap.front().first) continue;
+        knnRec(c[j], q, k, heap);
+    }
+}
+
+std::size_t IncrementalKdTree::knn(const float* q, std::size_t k,
+                                   std::vector<MapNeighbor>& out) const
+{
+    out.clear();
+    if (k == 0 || size() == 0) return 0;
+    thread_local std::vector<std::pair<float, std::uint32_t>> heap;
+    heap.clear();
+    knnRec(root_, q, k, heap);
+    std::sort_heap(heap.begin(), heap.end());
+    out.resize(heap.size());
+    for (std::size_t j = 0; j < heap.size(); j++)
+    {
+        const Node& nd = nodes_[heap[j].second];
+        const float* nn = normal(heap[j].second);
+        out[j].point = Eigen::Vector3f(nd.p[0], nd.p[1], nd.p[2]);
+        out[j].normal = Eigen::Vector3f(nn[0], nn[1], nn[2]);
+        out[j].dist2 = heap[j].first;
+    }
+    return out.size();
+}
+
+void IncrementalKdTree::nearestRec(std::uint32_t n, const float* q, float& best,
+                                   std::uint32_t& bestIdx, bool& found) const
+{
+    const Node& nd = nodes_[n];
+    if (!nd.deleted)
+    {
+        const float d2 = squaredDistance(q, nd.p[0], nd.p[1], nd.p[2]);
+        if (d2 < best || (!found && d2 <= best))
+        {
+            best = d2;
+            bestIdx = n;
+            found = true;
+        }
+    }
+    std::uint32_t c[2] = {nd.left, nd.right};
+    float d[2] = {kInf, kInf};
+    for (int j = 0; j < 2; j++)
+        if (c[j] != kNil && hasLive(nodes_[c[j]])) d[j] = boxDist2(nodes_[c[j]], q);
+    if (d[1] < d[0])
+    {
+        std::swap(c[0], c[1]);
+        std::swap(d[0], d[1]);
+    }
+    for (int j = 0; j < 2; j++)
+        if (d[j] != kInf && d[j] <= best) nearestRec(c[j], q, best, bestIdx, found);
+}
+
+bool IncrementalKdTree::nearest(const float* q, float maxDist2, std::uint32_t& idx,
+                                float& dist2) const
+{
+    if (size() == 0 || boxDist2(nodes_[root_], q) > maxDist2) return false;
+    float best = maxDist2;
+    bool found = false;
+    nearestRec(root_, q, best, idx, found);
+    if (found) dist2 = best;
+    return found;
+}
+
+void IncrementalKdTree::radiusRec(std::uint32_t n, const float* q, float r2,
+                                  std::vector<MapNeighbor>& out) const
+{
+    const Node& nd = nodes_[n];
+    if (!hasLive(nd) || !(boxDist2(nd, q) < r2)) return;
+    if (!nd.deleted)
+    {
+        const float d2 = squaredDistance(q, nd.p[0], nd.p[1], nd.p[2]);
+        if (d2 < r2)
+        {
+            MapNeighbor m;
+            const float* nn = normal(n);
+            m.point = Eigen::Vector3f(nd.p[0], nd.p[1], nd.p[2]);
+            m.normal = Eigen::Vector3f(nn[0], nn[1], nn[2]);
+            m.dist2 = d2;
+            out.push_back(m);
+        }
+    }
+    if (nd.left != kNil) radiusRec(nd.left, q, r2, out);
+    if (nd.right != kNil) radiusRec(nd.right, q, r2, out);
+}
+
+std::size_t IncrementalKdTree::radius(const float* q, float r, std::vector<MapNeighbor>& out) const
+{
+    out.clear();
+    if (root_ == kNil || !(r > 0)) return 0;
+    radiusRec(root_, q, r * r, out);
+    std::sort(out.begin(), out.end(),
+              [](const MapNeighbor& a, const MapNeighbor& b) { return a.dist2 < b.dist2; });
+    return out.size();
+}
+
+void IncrementalKdTree::exportPoints(PointCloud& out) const
+{
+    if (root_ == kNil) return;
+    std::vector<std::uint32_t> st{root_};
+    while (!st.empty())
+    {
+        const std::uint32_t i = st.back();
+        const Node& nd = nodes_[i];
+        st.pop_back();
+        if (!hasLive(nd)) continue;
+        if (!nd.deleted)
+        {
+            const float* nn = normal(i);
+            out.push_back(nd.p[0], nd.p[1], nd.p[2]);
+            out.nx.push_back(nn[0]);
+            out.ny.push_back(nn[1]);
+            out.nz.push_back(nn[2]);
+        }
+        if (nd.left != kNil) st.push_back(nd.left);
+        if (nd.right != kNil) st.push_back(nd.right);
+    }
+}
+
+int IncrementalKdTree::heightRec(std::uint32_t n) const
+{
+    if (n == kNil) return 0;
+    return 1 + std::max(heightRec(nodes_[n].left), heightRec(nodes_[n].right));
+}
+
+int IncrementalKdTree::height() const
+{
+    return heightRec(root_);
+}
+
+bool IncrementalKdTree::checkRec(std::uint32_t n, bool dead, std::uint32_t& size,
+                                 std::uint32_t& invalid, float* lo, float* hi) const
+{
+    const Node& nd = nodes_[n];
+    // Below a tree-deleted label, stored fields may be stale: only the structure is checked.
+    const bool deadHere = dead || nd.treeDeleted;
+    std::uint32_t s = 1, inv = (deadHere || nd.deleted) ? 1 : 0;
+    float l[3] = {kInf, kInf, kInf}, h[3] = {-kInf, -kInf, -kInf};
+    if (!inv)
+        for (int a = 0; a < 3; a++) l[a] = h[a] = nd.p[a];
+    for (std::uint32_t c : {nd.left, nd.right})
+    {
+        if (c == kNil) continue;
+        std::uint32_t cs, ci;
+        float cl[3], ch[3];
+        if (!checkRec(c, deadHere, cs, ci, cl, ch)) return false;
+        s += cs;
+        inv += ci;
+        for (int a = 0; a < 3; a++)
+        {
+            l[a] = std::min(l[a], cl[a]);
+            h[a] = std::max(h[a], ch[a]);
+        }
+    }
+    if (!dead)
+    {
+        if (nd.size != s || nd.invalid != inv) return false;
+        for (int a = 0; a < 3; a++)
+            if (inv < s && (nd.lo[a] != l[a] || nd.hi[a] != h[a])) return false;
+    }
+    size = s;
+    invalid = inv;
+    for (int a = 0; a < 3; a++)
+    {
+        lo[a] = l[a];
+        hi[a] = h[a];
+    }
+    return true;
+}
+
+bool IncrementalKdTree::checkInvariants() const
+{
+    if (root_ == kNil) return true;
+    std::uint32_t s, inv;
+    float lo[3], hi[3];
+    if (!checkRec(root_, false, s, inv, lo, hi)) return false;
+    // Every pool slot is either in the tree or free.
+    return s + free_.size() == nodes_.size();
+}
+
+MapMemory IncrementalKdTree::memory() const
+{
+    MapMemory m;
+    m.points = nodes_.capacity() * 3 * sizeof(float) + normals_.capacity() * sizeof(float);
+    m.index = nodes_.capacity() * (sizeof(Node) - 3 * sizeof(float));
+    m.buffers = (free_.capacity() + path_.capacity()) * sizeof(std::uint32_t) +
+                build_.capacity() * sizeof(BuildPoint) + stack_.capacity() * sizeof(stack_[0]);
+    return m;
+}
+
+}  // namespace locus
