@@ -7,3 +7,4 @@ add_subdirectory(registration)  # GICP-from-normals / classic GICP / point-to-pl
 add_subdirectory(maps)          # sliding-window local maps
 add_subdirectory(odometry)      # LOCUS 2.0 pipeline: LidarOdometry, parameters
 add_subdirectory(simulation)    # synthetic SubT runs: procedural worlds, moving VLP-16s, IMU, odometry
+add_subdirectory(viz)           # off-screen map snapshots, plots (PNG) and run reports
