@@ -9,5 +9,6 @@ if(NOT TARGET bag2rawlog)
 endif()
 locus_add_test(NAME test_bag
   SOURCES test_bag_units.cpp test_bag2rawlog.cpp test_bag_errors.cpp test_gt2tum.cpp
+          test_bag_real.cpp
   DEPENDS bag2rawlog_core locus::io)
 add_dependencies(test_bag bag2rawlog nebula_gt2tum)
