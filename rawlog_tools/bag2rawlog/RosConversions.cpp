@@ -199,8 +199,6 @@ mrpt::obs::CObservation::Ptr PointCloud2Converter::convert(const sensor_msgs::Po
 
     if (rep_ == CloudRepresentation::Auto)
         rep_ = ft.present() ? CloudRepresentation::VelodynePoints : CloudRepresentation::PointCloud;
-    hadTime_ = hadTime_ || ft.present();
-    hadRing_ = hadRing_ || fr.present();
     if (rep_ == CloudRepresentation::PointCloud && (ft.present() || fr.present()) &&
         droppedFields_.empty())
         droppedFields_ = std::string(fr.present() ? "ring" : "") +

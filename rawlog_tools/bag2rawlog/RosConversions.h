@@ -52,8 +52,6 @@ class PointCloud2Converter
     std::size_t intensityChanged() const { return intensityChanged_; }
     /// Channels present in the bag but not representable in the chosen class (e.g. "ring, time").
     const std::string& droppedFields() const { return droppedFields_; }
-    bool hadTime() const { return hadTime_; }
-    bool hadRing() const { return hadRing_; }
 
    private:
     SensorConfig cfg_;
@@ -63,7 +61,6 @@ class PointCloud2Converter
     std::vector<double> t_;
     std::size_t droppedNonFinite_ = 0, intensityChanged_ = 0;
     std::string droppedFields_;
-    bool hadTime_ = false, hadRing_ = false;
 };
 
 /// sensor_msgs/Imu -> CObservationIMU: orientation (quaternion and yaw/pitch/roll), angular
