@@ -43,6 +43,10 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   freshness: 0.4        # s: a source is healthy while its last message is younger than this
   max_extrapolation: 0.05
 
+degeneracy:             # tunnels: weak translation directions keep the prior's motion
+  enabled: true
+  condition_threshold: 10.0   # weak: lambda < lambda_max / this (real urban/indoor data: <= 5.3)
+
 deskew:                 # motion-distortion correction for clouds with per-point time
   enabled: true
   bins: 256

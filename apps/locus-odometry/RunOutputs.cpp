@@ -15,7 +15,7 @@ StatsCsvWriter::StatsCsvWriter(const std::string& path) : path_(path)
         "index,stamp,points_in,points_filtered,leaf_size,ms_total,ms_preprocess,ms_scan_to_scan,"
         "ms_scan_to_map,ms_map_update,s2s_iterations,s2m_iterations,s2s_cost,s2m_cost,"
         "s2m_inlier_ratio,condition_number,prior,keyframe,recovered,hypotheses,s2s_rejected,"
-        "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed\n",
+        "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed,degenerate_directions\n",
         f_);
     std::fflush(f_);
 }

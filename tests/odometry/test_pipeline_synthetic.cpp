@@ -76,3 +76,76 @@ TEST(LidarOdometrySynthetic, BadScansAreSkippedAndThePoseKept)
     EXPECT_TRUE(odom.processBodyCloud(world, 1.3, Eigen::Vector3f::Zero()));
     EXPECT_LT(odom.currentPose().T.translation().norm(), 1e-3);
 }
+
+#include <mrpt/obs/CObservationRobotPose.h>
+#include <mrpt/system/datetime.h>
+
+namespace
+{
+/// A VLP-16-like ring pattern cast into an endless square tunnel (y in [-2, 2], z in [-1.5, 2.5]):
+/// every scan is identical in the body frame wherever the robot is along the axis -- the
+/// degenerate case of LOCUS 2.0's tunnel datasets.
+locus::PointCloud tunnelRings()
+{
+    locus::PointCloud c;
+    for (int ring = 0; ring < 16; ring++)
+    {
+        const double el = (-15.0 + 2.0 * ring) * M_PI / 180;
+        for (int a = 0; a < 720; a++)
+        {
+            const double az = a * M_PI / 360;
+            const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                    std::sin(el));
+            double t = 1e9;
+            if (d.y() > 1e-9) t = std::min(t, 2.0 / d.y());
+            if (d.y() < -1e-9) t = std::min(t, -2.0 / d.y());
+            if (d.z() > 1e-9) t = std::min(t, 2.5 / d.z());
+            if (d.z() < -1e-9) t = std::min(t, -1.5 / d.z());
+            if (t > 30) continue;
+            const Eigen::Vector3d p = t * d;
+            c.push_back(float(p.x()), float(p.y()), float(p.z()));
+        }
+    }
+    return c;
+}
+
+double runTunnel(bool degeneracyHandling)
+{
+    auto p = locus::OdometryParams::defaults();
+    p.degeneracy.enabled = degeneracyHandling;
+    p.recovery.enabled = false;
+    locus::LidarOdometry odom(p);
+    const locus::PointCloud scan = tunnelRings();
+    const double v = 5.0;  // m/s along the tunnel, 0.5 m per scan
+    for (int k = 0; k < 20; k++)
+    {
+        // wheel odometry at 50 Hz up to this scan (the prior source)
+        for (int j = 0; j < 5; j++)
+        {
+            const double t = 0.1 * k + 0.02 * j;
+            auto o = mrpt::obs::CObservationRobotPose::Create();
+            o->timestamp = mrpt::Clock::fromDouble(100 + t);
+            o->pose.mean = mrpt::poses::CPose3D(v * t, 0, 0, 0, 0, 0);
+            odom.process(o);
+        }
+        EXPECT_TRUE(odom.processBodyCloud(scan, 100 + 0.1 * k, Eigen::Vector3f::Zero()));
+        if (k > 0)
+        {
+            EXPECT_EQ(odom.lastStats().prior, "odometry");
+        }
+    }
+    return odom.currentPose().T.translation().x();
+}
+}  // namespace
+
+TEST(LidarOdometrySynthetic, TunnelDegeneracyKeepsThePriorAlongTheAxis)
+{
+    const double expected = 5.0 * 0.1 * 19;  // 9.5 m
+    const double with = runTunnel(true);
+    const double without = runTunnel(false);
+    std::printf(
+        "tunnel: x after 19 steps: with degeneracy handling %.3f m, without %.3f m (truth %.1f)\n",
+        with, without, expected);
+    EXPECT_NEAR(with, expected, 0.1);
+    EXPECT_GT(std::abs(without - expected), 2 * std::abs(with - expected));
+}

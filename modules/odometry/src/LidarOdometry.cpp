@@ -8,6 +8,7 @@
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -255,6 +256,31 @@ std::shared_ptr<const RegistrationTarget> LidarOdometry::classicMapTarget(
     return classicMapTarget_;
 }
 
+int LidarOdometry::remapDegenerate(const RegistrationResult& r, const Eigen::Isometry3d& prior,
+                                   Eigen::Isometry3d& pose)
+{
+    // Solution remapping (Zhang et al. 2016) on the translation: along eigen-directions of the
+    // point-to-plane observability (target-normal scatter) that are too weak (tunnel axis), keep
+    // the prior's position.
+    const Eigen::Vector3d lambda = r.normalScatterEigenvalues;
+    const Eigen::Matrix3d& V = r.normalScatterEigenvectors;
+    const double lmax = lambda(2);
+    if (!(lmax > 0)) return 0;
+    int weak = 0;
+    Eigen::Vector3d d = pose.translation() - prior.translation();
+    for (int k = 0; k < 3; k++)
+    {
+        if (lambda(k) * params_.degeneracy.conditionThreshold >= lmax) continue;
+        const Eigen::Vector3d u = V.col(k);
+        d -= u.dot(d) * u;
+        // that direction's uncertainty is now the prior's: inflate it
+        covariance_.topLeftCorner<3, 3>() += 1e-2 * u * u.transpose();
+        weak++;
+    }
+    if (weak) pose.translation() = prior.translation() + d;
+    return weak;
+}
+
 RegistrationParams LidarOdometry::gated(const StageParams& s) const
 {
     RegistrationParams r = s.registration;
@@ -408,12 +434,15 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
             st.s2mIterations = r.iterations;
             st.s2mCost = r.finalCost;
             st.s2mInlierRatio = r.inlierRatio;
-            st.conditionNumber = r.conditionNumber;
+            st.conditionNumber =
+                r.normalScatterEigenvalues(2) / std::max(r.normalScatterEigenvalues(0), 1e-12);
             const Eigen::Isometry3d step = prevPose.inverse() * r.T;
             if (r.valid && plausibleStep(step, params_.scanToMap))
             {
                 newPose = r.T;
                 covariance_ = r.covariance;
+                if (params_.degeneracy.enabled)
+                    st.degenerateDirections = remapDegenerate(r, prevPose * predicted, newPose);
                 recentInliers_.push_back(r.inlierRatio);
                 if (recentInliers_.size() > 15) recentInliers_.pop_front();
             }

@@ -154,6 +154,13 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
         p.deskew.bins = s.getInt("bins", p.deskew.bins, 1, 100000);
         s.finish();
     }
+    {
+        auto s = top.section("degeneracy");
+        p.degeneracy.enabled = s.getBool("enabled", p.degeneracy.enabled);
+        p.degeneracy.conditionThreshold =
+            s.getDouble("condition_threshold", p.degeneracy.conditionThreshold, 1.0, 1e12);
+        s.finish();
+    }
     readRegistration(top.section("scan_to_scan"), p.scanToScan);
     readRegistration(top.section("scan_to_map"), p.scanToMap);
     {

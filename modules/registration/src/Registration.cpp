@@ -355,6 +355,13 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d tt = T.translation();
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < n; i++)
+        if (corr[i] >= 0)
+        {
+            const Eigen::Vector3d nb = target.normal(static_cast<std::uint32_t>(corr[i]));
+            scatter.noalias() += nb * nb.transpose();
+        }
     double sumE2 = 0;
     for (const Match& m : matches)
     {
@@ -370,6 +377,9 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     }
     const std::size_t m = matches.size();
     res.finalCost = sumE2 / m;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esN(scatter / double(m));
+    res.normalScatterEigenvalues = esN.eigenvalues();
+    res.normalScatterEigenvectors = esN.eigenvectors();
     res.inlierRatio = double(m) / n;
     res.hessian = H;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H);

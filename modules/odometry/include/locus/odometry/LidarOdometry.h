@@ -35,10 +35,12 @@ struct ScanStats
     int s2sIterations = 0, s2mIterations = 0;
     double s2sCost = 0, s2mCost = 0;
     double s2mInlierRatio = 0;
-    double conditionNumber = 0;  ///< translation-block condition number of the scan-to-map Hessian
-    std::string prior = "none";  ///< prior source: odometry | imu | constant_velocity | none
-    std::size_t lidars = 0;      ///< lidars merged into this scan
-    bool deskewed = false;       ///< motion distortion corrected
+    /// Degeneracy: lambda_max / lambda_min of the target-normal scatter at the scan-to-map solution
+    double conditionNumber = 0;
+    int degenerateDirections = 0;  ///< translation directions taken from the prior (tunnels)
+    std::string prior = "none";    ///< prior source: odometry | imu | constant_velocity | none
+    std::size_t lidars = 0;        ///< lidars merged into this scan
+    bool deskewed = false;         ///< motion distortion corrected
     bool keyframe = false;
     bool recovered = false;  ///< the multi-hypothesis recovery replaced the first result
     int hypotheses = 0;      ///< registrations tried by the recovery
@@ -94,6 +96,8 @@ class LidarOdometry
     Eigen::Isometry3d predictLocked(double stamp, PriorSource& src) const;
     bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s) const;
     RegistrationParams gated(const StageParams& s) const;
+    int remapDegenerate(const RegistrationResult& r, const Eigen::Isometry3d& prior,
+                        Eigen::Isometry3d& pose);
     std::shared_ptr<const RegistrationTarget> classicMapTarget(
         const std::shared_ptr<const RegistrationTarget>& snapshot);
     RegistrationResult scanToMap(const Eigen::Isometry3d& guess);

@@ -44,6 +44,16 @@ struct RecoveryParams
     bool tryIdentity = true;
 };
 
+/// Degeneracy-aware update (tunnels): translation directions whose scan-to-submap Hessian
+/// eigenvalue is below lambda_max / conditionThreshold keep the prior's motion instead of the
+/// registration's (solution remapping, Zhang, Kaess & Singh, ICRA 2016); their covariance is
+/// inflated.
+struct DegeneracyParams
+{
+    bool enabled = true;
+    double conditionThreshold = 10.0;
+};
+
 /// Motion-distortion correction of clouds with per-point time.
 struct DeskewParams
 {
@@ -59,6 +69,7 @@ struct OdometryParams
     CloudMergerParams lidars;
     SensorPriorParams priors;
     DeskewParams deskew;
+    DegeneracyParams degeneracy;
     StageParams scanToScan;
     StageParams scanToMap;
     KeyframeParams keyframes;

@@ -59,6 +59,11 @@ struct RegistrationResult
     /// Direction (in translation) least constrained by the geometry (tunnels: the tunnel axis).
     Eigen::Vector3d weakestTranslationDirection = Eigen::Vector3d::UnitX();
     double conditionNumber = 0;  ///< lambda_max / lambda_min of the translation block (degeneracy)
+    /// Eigen-decomposition of the mean target-normal scatter (1/m) sum n n^T over the final
+    /// correspondences: the point-to-plane observability of translation, free of the GICP in-plane
+    /// terms (which give a featureless tunnel a fake axial constraint). Ascending.
+    Eigen::Vector3d normalScatterEigenvalues = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d normalScatterEigenvectors = Eigen::Matrix3d::Identity();
     int iterations = 0;
     bool converged = false;
     bool valid = false;  ///< false: too few correspondences (T is then the initial guess)
