@@ -82,11 +82,16 @@ keyframes:              # paper step 9
   rotation: 0.3
 
 map:                    # paper step 10 (sliding window)
-  type: double_buffered
+  type: double_buffered # double_buffered (paper "mto") | ikd_tree | voxel_hash
   window_half_size: 50.0
   recenter_distance: 25.0
   voxel_leaf: 0.1
-  deterministic: true
+  deterministic: true   # double_buffered: wait for rebuilds -> bit-identical runs
+  kd_leaf_max_size: 10  # double_buffered
+  ikd_delete_ratio: 0.5 # ikd_tree (alpha_del)
+  ikd_balance_ratio: 0.6  # ikd_tree (alpha_bal)
+  voxel_size: 1.0       # voxel_hash
+  voxel_max_points: 20  # voxel_hash
 
 recovery:               # wrong-minimum detection + multi-hypothesis re-initialisation
   enabled: true

@@ -171,13 +171,18 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     }
     {
         auto s = top.section("map");
-        p.map.type = s.getEnum("type", p.map.type, {"double_buffered"});
+        p.map.type = s.getEnum("type", p.map.type, {"double_buffered", "ikd_tree", "voxel_hash"});
         p.map.windowHalfSize = s.getDouble("window_half_size", p.map.windowHalfSize, 1.0, 1e5);
         p.map.recenterDistance = s.getDouble("recenter_distance", p.map.recenterDistance, 0.1, 1e5);
         if (p.map.recenterDistance > p.map.windowHalfSize)
             throw Error(s.where("recenter_distance") + ": must be <= window_half_size");
         p.map.voxelLeaf = s.getDouble("voxel_leaf", p.map.voxelLeaf, 0.0, 10.0);
         p.map.deterministic = s.getBool("deterministic", p.map.deterministic);
+        p.map.kdLeafMaxSize = s.getInt("kd_leaf_max_size", p.map.kdLeafMaxSize, 1, 1000);
+        p.map.ikdDeleteRatio = s.getDouble("ikd_delete_ratio", p.map.ikdDeleteRatio, 0.01, 0.99);
+        p.map.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", p.map.ikdBalanceRatio, 0.5, 0.99);
+        p.map.voxelSize = s.getDouble("voxel_size", p.map.voxelSize, 0.01, 100.0);
+        p.map.voxelMaxPoints = s.getInt("voxel_max_points", p.map.voxelMaxPoints, 1, 65535);
         s.finish();
     }
     {
