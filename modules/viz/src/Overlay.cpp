@@ -131,16 +131,24 @@ std::string formatTick(double v, double step)
     return buf;
 }
 
+Eigen::Vector2i legendSize(const std::vector<LegendEntry>& entries, const Font& f)
+{
+    if (entries.empty()) return {0, 0};
+    const int pad = f.h / 2, swatch = 3 * f.w, rowH = f.h + f.h / 3;
+    int maxText = 0;
+    for (const auto& e : entries) maxText = std::max(maxText, textWidth(e.label, f));
+    return {pad + swatch + f.w + maxText + pad,
+            pad + static_cast<int>(entries.size()) * rowH - (rowH - f.h) + pad};
+}
+
 int drawLegend(mrpt::img::CImage& img, int x, int y, const std::vector<LegendEntry>& entries,
                const Font& f, const mrpt::img::TColor& text, const mrpt::img::TColor& background,
                double alpha, bool alignRight)
 {
     if (entries.empty()) return 0;
     const int pad = f.h / 2, swatch = 3 * f.w, rowH = f.h + f.h / 3;
-    int maxText = 0;
-    for (const auto& e : entries) maxText = std::max(maxText, textWidth(e.label, f));
-    const int boxW = pad + swatch + f.w + maxText + pad;
-    const int boxH = pad + static_cast<int>(entries.size()) * rowH - (rowH - f.h) + pad;
+    const Eigen::Vector2i size = legendSize(entries, f);
+    const int boxW = size.x(), boxH = size.y();
     const int x0 = alignRight ? x - boxW : x;
     blendBox(img, x0, y, x0 + boxW - 1, y + boxH - 1, background, alpha);
     for (std::size_t i = 0; i < entries.size(); i++)

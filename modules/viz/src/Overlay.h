@@ -51,6 +51,8 @@ struct LegendEntry
     mrpt::img::TColor color;
     bool square = false;
 };
+/// Width and height in pixels of the legend box drawLegend() draws.
+Eigen::Vector2i legendSize(const std::vector<LegendEntry>& entries, const Font& f);
 /// Draws a legend box with its top-left corner at (x, y) (or its top-right corner when
 /// alignRight); returns the box height in pixels.
 int drawLegend(mrpt::img::CImage& img, int x, int y, const std::vector<LegendEntry>& entries,

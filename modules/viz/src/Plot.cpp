@@ -131,10 +131,18 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
     // Grid and ticks at round values.
     const double xs = detail::niceStep((ax.xMax - ax.xMin) / std::max(2.0, (R - L) / 110.0));
     const double ys = detail::niceStep((ax.yMax - ax.yMin) / std::max(2.0, (B - T) / 70.0));
+    // A tick within a pixel of the frame (e.g. at the range end) is drawn on the frame.
+    auto tickPixel = [](double p, int lo, int hi, int& out)
+    {
+        const int i = static_cast<int>(std::floor(p));
+        if (i < lo - 1 || i > hi + 1) return false;
+        out = std::clamp(i, lo, hi);
+        return true;
+    };
+    int x = 0, y = 0, yTickW = 0;
     for (double v = std::ceil(ax.xMin / xs) * xs; v <= ax.xMax + 1e-9 * xs; v += xs)
     {
-        const int x = static_cast<int>(std::floor(ax.toPixel(v, 0).x()));
-        if (x < L || x > R) continue;
+        if (!tickPixel(ax.toPixel(v, 0).x(), L, R, x)) continue;
         img.line(x, T, x, B, kGrid, 1);
         img.line(x, B, x, B + 5, kAxis, 1);
         const std::string s = detail::formatTick(v, xs);
@@ -142,11 +150,11 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
     }
     for (double v = std::ceil(ax.yMin / ys) * ys; v <= ax.yMax + 1e-9 * ys; v += ys)
     {
-        const int y = static_cast<int>(std::floor(ax.toPixel(0, v).y()));
-        if (y < T || y > B) continue;
+        if (!tickPixel(ax.toPixel(0, v).y(), T, B, y)) continue;
         img.line(L, y, R, y, kGrid, 1);
         img.line(L - 5, y, L, y, kAxis, 1);
         const std::string s = detail::formatTick(v, ys);
+        yTickW = std::max(yTickW, detail::textWidth(s, font));
         detail::drawText(img, L - 8 - detail::textWidth(s, font), y - font.h / 2, s, kAxis, font);
     }
     img.rectangle(L, T, R, B, kAxis, 1);
@@ -185,12 +193,37 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
                          std::min(opt.height - font.h - 2, B + 12 + font.h), opt.xLabel, kBlack,
                          font);
     if (!opt.yLabel.empty())
-        detail::drawTextVertical(img, std::max(2, L - 16 - 7 * font.w - font.h),
+        detail::drawTextVertical(img, std::max(2, L - 16 - yTickW - font.h),
                                  (T + B - detail::textWidth(opt.yLabel, font)) / 2, opt.yLabel,
                                  kBlack, font);
     if (opt.legend && !legend.empty())
-        detail::drawLegend(img, R - 8, T + 8, legend, opt.width < 500 ? small : font, kBlack,
-                           kWhite, 0.85, true);
+    {
+        // The corner of the plot area whose legend box would hide the fewest data pixels.
+        const detail::Font& lf = opt.width < 500 ? small : font;
+        const Eigen::Vector2i size = detail::legendSize(legend, lf);
+        const int m = 8;
+        const int xs0[2] = {L + m, R - m - size.x()}, ys0[2] = {T + m, B - m - size.y()};
+        int bestX = xs0[1], bestY = ys0[0];
+        long best = -1;
+        for (const int cy : {ys0[0], ys0[1]})
+            for (const int cx : {xs0[1], xs0[0]})
+            {
+                long covered = 0;
+                for (int v = std::max(cy, T); v < std::min(cy + size.y(), B); v++)
+                    for (int u = std::max(cx, L); u < std::min(cx + size.x(), R); u++)
+                    {
+                        const auto* p = img.ptr<std::uint8_t>(u, v);
+                        covered += (p[0] != p[1] || p[1] != p[2] || p[0] < 200);  // data colour
+                    }
+                if (best < 0 || covered < best)
+                {
+                    best = covered;
+                    bestX = cx;
+                    bestY = cy;
+                }
+            }
+        detail::drawLegend(img, bestX, bestY, legend, lf, kBlack, kWhite, 0.85, false);
+    }
     if (axesOut) *axesOut = ax;
     return img;
 }

@@ -199,6 +199,8 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
         SnapshotOptions so = in.snapshot;
         std::vector<TrajectoryLayer> layers;
         if (!in.estimate.empty()) layers.push_back({in.estimateLabel, in.estimate, std::nullopt});
+        if (!in.groundTruth.empty())
+            layers.push_back({"ground truth", in.groundTruth, std::nullopt});
         SnapshotInfo info;
         const std::string p = (fs::path(dir) / "map_snapshot.png").string();
         saveImage(renderMapSnapshot(*in.map, layers, so, &info), p);
