@@ -12,12 +12,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 namespace locus
 {
 namespace
 {
 using Clock = std::chrono::steady_clock;
+double threadCpuMs()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
 double msSince(Clock::time_point t0)
 {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -80,6 +87,7 @@ bool LidarOdometry::process(const mrpt::obs::CObservation::Ptr& obs)
     if (!obs) return false;
     std::lock_guard<std::mutex> lk(mtx_);
     callbackStart_ = Clock::now();
+    callbackCpuStart_ = threadCpuMs();
     const double stamp = mrpt::Clock::toDouble(obs->timestamp);
 
     // Sensor priors (LOCUS 2.0 step 6).
@@ -150,6 +158,7 @@ bool LidarOdometry::flush()
 {
     std::lock_guard<std::mutex> lk(mtx_);
     callbackStart_ = Clock::now();
+    callbackCpuStart_ = threadCpuMs();
     if (!merger_.flush(merged_)) return false;
     const std::size_t raw = pendingRawPoints_;
     pendingRawPoints_ = 0;
@@ -193,6 +202,7 @@ bool LidarOdometry::processBodyCloud(const PointCloud& body, double stamp,
 {
     std::lock_guard<std::mutex> lk(mtx_);
     callbackStart_ = Clock::now();
+    callbackCpuStart_ = threadCpuMs();
     merged_.body = body;
     merged_.stamp = stamp;
     merged_.viewpoint = viewpoint;
@@ -476,6 +486,7 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
     processed_++;
     st.mapPoints = map_->size();
     st.msTotal = st.msPreprocess + msSince(t0);
+    st.cpuMs = threadCpuMs() - callbackCpuStart_;
     return true;
 }
 

@@ -37,31 +37,47 @@ bool CloudMerger::cycleComplete() const
 
 void CloudMerger::emit(MergedScan& out)
 {
-    out.body.clear();
     out.lidars.clear();
     double t0 = pending_.front().stamp;
     for (const Part& p : pending_) t0 = std::min(t0, p.stamp);
     out.stamp = t0;
-    const bool withI =
-        std::all_of(pending_.begin(), pending_.end(),
-                    [](const Part& p) { return p.cloud.hasIntensity() || p.cloud.empty(); });
     Eigen::Vector3f vp = Eigen::Vector3f::Zero();
     for (const Part& p : pending_)
     {
-        const PointCloud& c = p.cloud;
-        const float dt = float(p.stamp - t0);
-        out.body.x.insert(out.body.x.end(), c.x.begin(), c.x.end());
-        out.body.y.insert(out.body.y.end(), c.y.begin(), c.y.end());
-        out.body.z.insert(out.body.z.end(), c.z.begin(), c.z.end());
-        if (withI)
-            out.body.intensity.insert(out.body.intensity.end(), c.intensity.begin(),
-                                      c.intensity.end());
-        for (std::size_t i = 0; i < c.size(); i++)
-            out.body.time.push_back((c.hasTime() ? c.time[i] : 0.f) + dt);
         out.lidars.push_back(p.label);
         vp += p.origin;
     }
     out.viewpoint = vp / float(pending_.size());
+    if (pending_.size() == 1)
+    {
+        // One lidar: hand its buffers over (no copy); its own per-point time, if any, is kept.
+        std::swap(out.body, pending_.front().cloud);
+    }
+    else
+    {
+        out.body.clear();
+        const bool withI =
+            std::all_of(pending_.begin(), pending_.end(),
+                        [](const Part& p) { return p.cloud.hasIntensity() || p.cloud.empty(); });
+        for (const Part& p : pending_)
+        {
+            const PointCloud& c = p.cloud;
+            const float dt = float(p.stamp - t0);
+            out.body.x.insert(out.body.x.end(), c.x.begin(), c.x.end());
+            out.body.y.insert(out.body.y.end(), c.y.begin(), c.y.end());
+            out.body.z.insert(out.body.z.end(), c.z.begin(), c.z.end());
+            if (withI)
+                out.body.intensity.insert(out.body.intensity.end(), c.intensity.begin(),
+                                          c.intensity.end());
+            // per-point time relative to the cycle stamp: the lidar's own time plus its offset
+            const std::size_t off = out.body.time.size();
+            out.body.time.resize(off + c.size(), dt);
+            if (c.hasTime())
+                for (std::size_t i = 0; i < c.size(); i++) out.body.time[off + i] += c.time[i];
+        }
+    }
+    // Keep the parts' buffers for reuse: move them to the spare pool.
+    for (Part& p : pending_) spare_.push_back(std::move(p.cloud));
     pending_.clear();
     haveEmitted_ = true;
     lastEmitStamp_ = t0;
@@ -105,7 +121,14 @@ bool CloudMerger::add(const std::string& label, double stamp, const PointCloud& 
             ready = true;
         }
     }
-    pending_.push_back({label, stamp, cloud, origin});
+    Part part{label, stamp, PointCloud(), origin};
+    if (!spare_.empty())
+    {
+        part.cloud = std::move(spare_.back());
+        spare_.pop_back();
+    }
+    part.cloud = cloud;  // copy into reused buffers
+    pending_.push_back(std::move(part));
     if (!ready && cycleComplete())
     {
         emit(out);

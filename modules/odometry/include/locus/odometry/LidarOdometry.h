@@ -32,6 +32,9 @@ struct ScanStats
     std::size_t pointsFiltered = 0;  ///< after range + adaptive voxel filter
     double leafSize = 0;             ///< m
     double msPreprocess = 0, msScanToScan = 0, msScanToMap = 0, msMapUpdate = 0, msTotal = 0;
+    /// CPU time of the calling thread for this scan (ms): robust to a loaded machine, excludes
+    /// worker threads (equal to the work with threads = 1, but for the background map rebuild).
+    double cpuMs = 0;
     int s2sIterations = 0, s2mIterations = 0;
     double s2sCost = 0, s2mCost = 0;
     double s2mInlierRatio = 0;
@@ -117,6 +120,7 @@ class LidarOdometry
     MergedScan merged_;
     std::size_t pendingRawPoints_ = 0;
     std::chrono::steady_clock::time_point callbackStart_;
+    double callbackCpuStart_ = 0;
     Registration registration_;
     std::unique_ptr<LocalMap> map_;
     std::shared_ptr<const RegistrationTarget> mapTarget_;

@@ -17,14 +17,15 @@ struct CloudMergerParams
     /// A lidar silent for longer than this (sensor time, s) is dropped from the expected set, and
     /// taken back when it speaks again (the original: 1 s).
     double healthTimeout = 1.0;
-    /// Labels of the lidars on the robot. They are expected from the first cloud on (a lidar that never
-    /// speaks is dropped after healthTimeout). Empty: lidars are discovered as they speak, so the very
-    /// first cycle may be emitted before every lidar was heard.
+    /// Labels of the lidars on the robot. They are expected from the first cloud on (a lidar that
+    /// never speaks is dropped after healthTimeout). Empty: lidars are discovered as they speak, so
+    /// the very first cycle may be emitted before every lidar was heard.
     std::vector<std::string> expectedLidars;
 };
 
-/// One merged scan: body-frame points of every lidar of the cycle. `time` holds per-point time
-/// relative to `stamp` (each lidar's own per-point time plus its offset from the cycle stamp).
+/// One merged scan: body-frame points of every lidar of the cycle. With several lidars `time` holds
+/// per-point time relative to `stamp` (each lidar's own per-point time plus its offset from the
+/// cycle stamp); with one lidar the cloud is passed through as is.
 struct MergedScan
 {
     double stamp = 0;
@@ -79,6 +80,7 @@ class CloudMerger
 
     CloudMergerParams p_;
     std::vector<Part> pending_;
+    std::vector<PointCloud> spare_;  // buffers of emitted parts, reused
     std::map<std::string, double> lastSeen_;
     std::map<std::string, bool> alive_;
     std::vector<LidarHealthEvent> events_;
