@@ -2,8 +2,10 @@
 #include <locus/maps/DoubleBufferedMap.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <utility>
 
 #include "InputCheck.h"
@@ -113,6 +115,13 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
             appendPoint(out, added, ak[j++].second);
     }
     return out;
+}
+
+double threadCpuSeconds()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 std::size_t cloudBytes(const PointCloud& c)
@@ -237,10 +246,17 @@ void DoubleBufferedMap::workerLoop()
         std::shared_ptr<const MapSnapshot> base = ready_ ? ready_ : active_;
         jobBase_ = base;
         lk.unlock();
+        const double cpu0 = threadCpuSeconds();
+        const auto wall0 = std::chrono::steady_clock::now();
         std::shared_ptr<const MapSnapshot> snap = std::make_shared<MapSnapshot>(
             buildCloud(base->cloud(), inFlight_, jobKeep_, jobRemovals_, params_),
             params_.kdLeafMaxSize);
+        const double cpu = threadCpuSeconds() - cpu0;
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         lk.lock();
+        rebuildCpu_ += cpu;
+        lastRebuildWall_ = wall;
         inFlight_.clear();
         jobRemovals_.clear();
         jobKeep_.reset();
@@ -322,6 +338,18 @@ bool DoubleBufferedMap::rebuilding() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
     return jobRunning_ || jobPending_;
+}
+
+double DoubleBufferedMap::rebuildCpuSeconds() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    return rebuildCpu_;
+}
+
+double DoubleBufferedMap::lastRebuildSeconds() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    return lastRebuildWall_;
 }
 
 std::size_t DoubleBufferedMap::size() const

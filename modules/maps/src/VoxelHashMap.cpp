@@ -96,6 +96,11 @@ std::size_t VoxelHashMap::findOrAdd(const std::int32_t* k)
     s.count = 0;
     s.used = 1;
     used_++;
+    for (int a = 0; a < 3; a++)
+    {
+        bbLo_[a] = used_ == 1 ? k[a] : std::min(bbLo_[a], k[a]);
+        bbHi_[a] = used_ == 1 ? k[a] : std::max(bbHi_[a], k[a]);
+    }
     return i;
 }
 
@@ -283,6 +288,22 @@ void VoxelHashMap::removeRegion(const Region& r, const Eigen::AlignedBox3d* boun
     for (std::size_t s = 0; s < table_.size(); s++)
         if (table_[s].used && filterVoxel(s, r)) scratch_.push_back(table_[s]);
     for (const Slot& e : scratch_) eraseSlot(find(e.k));
+    recomputeBounds();
+}
+
+void VoxelHashMap::recomputeBounds()
+{
+    bool first = true;
+    for (const Slot& s : table_)
+    {
+        if (!s.used) continue;
+        for (int a = 0; a < 3; a++)
+        {
+            bbLo_[a] = first ? s.k[a] : std::min(bbLo_[a], s.k[a]);
+            bbHi_[a] = first ? s.k[a] : std::max(bbHi_[a], s.k[a]);
+        }
+        first = false;
+    }
 }
 
 void VoxelHashMap::removeBox(const Eigen::AlignedBox3d& box)
@@ -393,41 +414,66 @@ std::size_t VoxelHashMap::knn(const Eigen::Vector3f& query, std::size_t k,
     };
     std::int32_t kq[3];
     cellOf(q, kq);
-    const double v = params_.voxelSize;
-    for (std::int64_t s = 0;; s++)
+    // Shells are clipped to the bounding box of the occupied cells: shells below s0 are empty, and
+    // after sMax every voxel has been visited.
+    std::int64_t lo[3], hi[3], s0 = 0, sMax = 0;
+    for (int a = 0; a < 3; a++)
     {
-        const double shellCells =
-            s == 0 ? 1.0 : std::pow(2.0 * s + 1, 3) - std::pow(2.0 * s - 1, 3);
-        if (s > 0 && shellCells > double(table_.size() / 4))
+        lo[a] = std::int64_t(bbLo_[a]) - kq[a];
+        hi[a] = std::int64_t(bbHi_[a]) - kq[a];
+        s0 = std::max({s0, lo[a], -hi[a]});
+        sMax = std::max({sMax, -lo[a], hi[a]});
+    }
+    const double v = params_.voxelSize;
+    for (std::int64_t s = s0; s <= sMax; s++)
+    {
+        // Clipped ranges of the block of radius s; the shell is that block minus radius s - 1.
+        std::int64_t l[3], h[3];
+        double outer = 1, inner = 1;
+        for (int a = 0; a < 3; a++)
         {
-            // The next shell costs more lookups than a scan of the whole table: scan it.
+            l[a] = std::max(-s, lo[a]);
+            h[a] = std::min(s, hi[a]);
+            outer *= double(std::max<std::int64_t>(0, h[a] - l[a] + 1));
+            inner *= s == 0 ? 0.0
+                            : double(std::max<std::int64_t>(
+                                  0, std::min(s - 1, hi[a]) - std::max(1 - s, lo[a]) + 1));
+        }
+        if (outer - inner > double(table_.size() / 4))
+        {
+            // The shell costs more lookups than a scan of the whole table: scan it.
             heap.clear();
             for (const Slot& sl : table_)
                 if (sl.used) visit(sl);
             break;
         }
-        std::int32_t c[3];
-        const std::int32_t si = static_cast<std::int32_t>(s);
-        for (std::int32_t dx = -si; dx <= si; dx++)
-            for (std::int32_t dy = -si; dy <= si; dy++)
+        auto lookup = [&](std::int64_t dx, std::int64_t dy, std::int64_t dz)
+        {
+            const std::int32_t c[3] = {std::int32_t(kq[0] + dx), std::int32_t(kq[1] + dy),
+                                       std::int32_t(kq[2] + dz)};
+            const std::size_t f = find(c);
+            if (f != table_.size()) visit(table_[f]);
+        };
+        for (std::int64_t dx = l[0]; dx <= h[0]; dx++)
+            for (std::int64_t dy = l[1]; dy <= h[1]; dy++)
             {
-                const bool side = dx == -si || dx == si || dy == -si || dy == si;
-                for (std::int32_t dz = -si; dz <= si; dz += (side || si == 0) ? 1 : 2 * si)
+                if (dx == -s || dx == s || dy == -s || dy == s)
+                    for (std::int64_t dz = l[2]; dz <= h[2]; dz++) lookup(dx, dy, dz);
+                else
                 {
-                    c[0] = kq[0] + dx;
-                    c[1] = kq[1] + dy;
-                    c[2] = kq[2] + dz;
-                    const std::size_t f = find(c);
-                    if (f != table_.size()) visit(table_[f]);
+                    // Interior column: only its two ends belong to the shell.
+                    if (-s >= l[2] && -s <= h[2]) lookup(dx, dy, -s);
+                    if (s != 0 && s >= l[2] && s <= h[2]) lookup(dx, dy, s);
                 }
             }
         if (heap.size() < k) continue;
-        // Clearance: distance from q to the faces of the visited block of cells.
+        // Clearance: distance from q to the faces of the block of radius s (every unvisited
+        // point lies outside it).
         double clear = std::numeric_limits<double>::infinity();
         for (int a = 0; a < 3; a++)
         {
-            const double lo = double(kq[a] - s) * v, hi = double(kq[a] + s + 1) * v;
-            clear = std::min({clear, double(q[a]) - lo, hi - double(q[a])});
+            const double bl = double(kq[a] - s) * v, bh = double(kq[a] + s + 1) * v;
+            clear = std::min({clear, double(q[a]) - bl, bh - double(q[a])});
         }
         clear -= kCellMargin * v;
         if (clear > 0 && double(heap.front().first) * (1 + 1e-6) <= clear * clear) break;

@@ -60,6 +60,9 @@ class DoubleBufferedMap final : public LocalMap
     std::shared_ptr<const MapSnapshot> snapshot();
     /// True while a rebuild is queued or running.
     bool rebuilding() const;
+    /// CPU time the background thread spent in rebuilds so far (s), and the wall time of the last.
+    double rebuildCpuSeconds() const;
+    double lastRebuildSeconds() const;
 
     /// A removal requested between two rebuilds (applied to the base snapshot of the next one).
     struct Removal
@@ -91,6 +94,7 @@ class DoubleBufferedMap final : public LocalMap
     std::optional<Eigen::AlignedBox3d> nextKeep_, jobKeep_;
     SlidingWindow window_;
     std::size_t rebuilds_ = 0;
+    double rebuildCpu_ = 0, lastRebuildWall_ = 0;
 };
 
 }  // namespace locus

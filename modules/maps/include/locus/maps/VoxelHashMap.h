@@ -97,12 +97,14 @@ class VoxelHashMap final : public LocalMap
     template <class Fn>
     void forEachInCells(const std::int32_t* lo, const std::int32_t* hi, Fn&& fn) const;
     bool cellRange(const float* q, float r, std::int32_t* lo, std::int32_t* hi) const;
+    void recomputeBounds();
 
     LocalMapParams params_;
     SlidingWindow window_;
     double inv_;
     std::vector<Slot> table_;
     std::size_t used_ = 0;
+    std::int32_t bbLo_[3] = {0, 0, 0}, bbHi_[3] = {0, 0, 0};  // occupied cells (a superset)
     std::vector<PointRec> pool_;
     std::uint32_t freeHead_ = kNil;
     std::size_t live_ = 0;
