@@ -2,4 +2,4 @@
 if(NOT TARGET mrpt::tclap)
   find_package(mrpt-tclap REQUIRED)  # header-only TCLAP shipped with MRPT
 endif()
-locus_add_app(NAME locus-eval SOURCES main.cpp DEPENDS locus::eval mrpt::tclap)
+locus_add_app(NAME locus-eval SOURCES main.cpp DEPENDS locus::eval locus::viz mrpt::tclap)

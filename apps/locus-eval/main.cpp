@@ -1,10 +1,11 @@
 // locus-eval: compare an estimated trajectory with a reference (both TUM files).
 //   locus-eval --gt GT.tum --est EST.tum [--align none|origin|se3|sim3] [--max-dt S]
-//              [--segments 1,5,10] [--json OUT.json]
+//              [--segments 1,5,10] [--json OUT.json] [--plot DIR]
 // Bad input prints one line "error: <file or option>: <problem>" on stderr and exits 1.
 #include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <locus/eval/Evaluate.h>
+#include <locus/viz/RunPlots.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
 #include <cmath>
@@ -82,7 +83,9 @@ int run(int argc, char** argv)
                                         false, "1,5,10", "L1,L2,...", cmd);
     TCLAP::ValueArg<std::string> jsonArg("", "json", "also write the result as JSON", false, "",
                                          "OUT.json", cmd);
-    // (room for a future --plot DIR)
+    TCLAP::ValueArg<std::string> plotArg(
+        "", "plot", "also write PNG plots (trajectories top-down, APE over time) into DIR", false,
+        "", "DIR", cmd);
     OneLineErrorOutput out;
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;  // error, or --help / --version done
@@ -116,6 +119,9 @@ int run(int argc, char** argv)
         writeText(jsonArg.getValue(), locus::toJson(r));
         std::cout << "wrote " << jsonArg.getValue() << "\n";
     }
+    if (plotArg.isSet())
+        for (const auto& f : locus::writeEvalPlots(plotArg.getValue(), r))
+            std::cout << "wrote " << f.path << "\n";
     return 0;
 }
 }  // namespace

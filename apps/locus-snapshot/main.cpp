@@ -100,7 +100,8 @@ int run(int argc, char** argv)
     TCLAP::ValuesConstraint<std::string> colorC(colors);
     TCLAP::ValueArg<std::string> colorArg("", "color", "point colouring (default height)", false,
                                           "height", &colorC, cmd);
-    TCLAP::ValueArg<std::string> outArg("", "out", "output image (PNG)", true, "", "OUT.png", cmd);
+    TCLAP::ValueArg<std::string> outArg("", "out", "output image (PNG), required", false, "",
+                                        "OUT.png", cmd);
     TCLAP::ValueArg<std::string> titleArg("", "title", "caption drawn at the top", false, "",
                                           "TEXT", cmd);
     TCLAP::ValueArg<double> azArg("", "azimuth", "perspective view azimuth, deg (default -60)",
@@ -129,6 +130,7 @@ int run(int argc, char** argv)
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 
+    if (!outArg.isSet()) throw locus::Error("--out: missing (the PNG to write)");
     if (mapArg.isSet() == rawlogArg.isSet())
         throw locus::Error("command line: give exactly one of --map or --rawlog");
     if (rawlogArg.isSet() && !tumArg.isSet())

@@ -1,3 +1,5 @@
 locus_add_test(NAME test_viz
-  SOURCES test_snapshot.cpp test_plot.cpp test_report.cpp test_map_assembly.cpp
+  SOURCES test_snapshot.cpp test_plot.cpp test_report.cpp test_map_assembly.cpp test_apps.cpp
   DEPENDS locus::viz)
+# test_apps.cpp runs the built programs.
+add_dependencies(test_viz locus-snapshot locus-eval)

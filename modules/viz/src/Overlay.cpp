@@ -1,6 +1,7 @@
 #include "Overlay.h"
 
 #include <locus/common/Error.h>
+#include <locus/viz/ImageIO.h>
 
 #include <algorithm>
 #include <cmath>
@@ -165,6 +166,10 @@ int drawLegend(mrpt::img::CImage& img, int x, int y, const std::vector<LegendEnt
     return boxH;
 }
 
+}  // namespace locus::detail
+
+namespace locus
+{
 void saveImage(const mrpt::img::CImage& img, const std::string& path)
 {
     bool ok = false;
@@ -174,9 +179,10 @@ void saveImage(const mrpt::img::CImage& img, const std::string& path)
     }
     catch (const std::exception& e)
     {
-        throw Error(path + ": cannot write image: " + e.what());
+        const std::string m = e.what();
+        throw Error(path + ": cannot write image: " + m.substr(0, m.find('\n')));
     }
     if (!ok) throw Error(path + ": cannot write image (missing directory or no permission?)");
 }
 
-}  // namespace locus::detail
+}  // namespace locus

@@ -59,7 +59,4 @@ int drawLegend(mrpt::img::CImage& img, int x, int y, const std::vector<LegendEnt
                const Font& f, const mrpt::img::TColor& text, const mrpt::img::TColor& background,
                double alpha, bool alignRight);
 
-/// Writes a PNG (or any format by extension); throws locus::Error naming the path on failure.
-void saveImage(const mrpt::img::CImage& img, const std::string& path);
-
 }  // namespace locus::detail

@@ -63,7 +63,7 @@ std::vector<PlotFile> writeEvalPlots(const std::string& dir, const EvalResult& r
         err.y.push_back((p.gt.T.translation() - p.est.T.translation()).norm());
     }
     char buf[96];
-    std::snprintf(buf, sizeof(buf), "RMSE %.3f m", r.ape.transRmse);
+    std::snprintf(buf, sizeof(buf), "RMSE %.3g m", r.ape.transRmse);
     PlotSeries rmse;
     rmse.label = buf;
     rmse.x = {err.x.front(), err.x.back()};

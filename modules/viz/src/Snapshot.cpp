@@ -417,11 +417,6 @@ mrpt::img::CImage renderMapSnapshot(const PointCloud& map,
     return r.render(map, trajs, opt, info);
 }
 
-void saveImage(const mrpt::img::CImage& img, const std::string& path)
-{
-    detail::saveImage(img, path);
-}
-
 SnapshotTimeLapse::SnapshotTimeLapse(const std::string& dir, std::size_t every,
                                      const SnapshotOptions& opt)
     : dir_(dir), every_(every), opt_(opt)

@@ -1,7 +1,8 @@
 #pragma once
 // Line plots drawn with MRPT CImage primitives (no Python, no display): axes with round ticks,
 // labels, a legend; and top-down trajectory plots with equal scale on both axes.
-#include <locus/viz/Snapshot.h>
+#include <locus/viz/ImageIO.h>
+#include <locus/viz/TrajectoryLayer.h>
 #include <mrpt/img/CImage.h>
 #include <mrpt/img/TColor.h>
 

@@ -4,6 +4,7 @@
 // Fig. 3/4 style).
 #include <locus/eval/Evaluate.h>
 #include <locus/odometry/LidarOdometry.h>
+#include <locus/viz/TrajectoryLayer.h>
 
 #include <string>
 #include <vector>

@@ -4,6 +4,8 @@
 // and a scale bar in metres.
 #include <locus/common/PointCloud.h>
 #include <locus/common/Trajectory.h>
+#include <locus/viz/ImageIO.h>
+#include <locus/viz/TrajectoryLayer.h>
 #include <locus/viz/ViewCamera.h>
 #include <mrpt/img/CImage.h>
 #include <mrpt/img/TColor.h>
@@ -18,15 +20,6 @@
 
 namespace locus
 {
-/// A trajectory drawn over a map or in a plot.
-struct TrajectoryLayer
-{
-    std::string label;
-    Trajectory poses;
-    /// Default: the palette colour of the layer's position in the list.
-    std::optional<mrpt::img::TColor> color;
-};
-
 enum class PointColoring
 {
     Height,    ///< world z
@@ -93,9 +86,6 @@ class SnapshotRenderer
 mrpt::img::CImage renderMapSnapshot(const PointCloud& map,
                                     const std::vector<TrajectoryLayer>& trajs,
                                     const SnapshotOptions& opt, SnapshotInfo* info = nullptr);
-
-/// Writes an image (PNG by the .png extension); throws locus::Error naming the path on failure.
-void saveImage(const mrpt::img::CImage& img, const std::string& path);
 
 /// A time-lapse of snapshots during a run: write() every `every` scans renders
 /// DIR/snapshot_<scan index, 6 digits>.png.
