@@ -16,6 +16,7 @@
 #include <locus/maps/LocalMap.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 #include <locus/preprocess/NormalEstimator.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -281,6 +282,7 @@ RunResult runReplay(const RunSpec& spec, const World& world0)
     PointCloud world;
     std::vector<locus::MapNeighbor> nn;
     std::vector<Eigen::Vector3f> qs;
+    malloc_trim(0);  // free heap pages back to the OS: the baseline is what is really in use
     r.baseRssMB = rssMB();
     const double cpu0 = processCpuSeconds();
     const auto w0 = Clock::now();
@@ -521,76 +523,16 @@ LocalMapParams mapParams(const std::string& type, double leaf, double window)
     return p;
 }
 
-int run(int argc, char** argv)
+/// The Table II run and the long memory run (each map in its own child process).
+void runTableAndLong(const World& world, double shortM, double longM, double window,
+                     double shortSpacing, double longSpacing, const std::string& csv)
 {
-    TCLAP::CmdLine cmd("locus-bench-maps: sliding-window local maps on a long replay", ' ', "0.1");
-    TCLAP::ValueArg<std::string> dataArg(
-        "", "data", "shared data folder (uses balm_os0_indoor/scans; synthetic corridor if absent)",
-        false, "", "DIR", cmd);
-    TCLAP::ValueArg<double> shortArg("", "short-km", "length of the Table II run", false, 1.0, "KM",
-                                     cmd);
-    TCLAP::ValueArg<double> longArg("", "long-km", "length of the memory run", false, 10.0, "KM",
-                                    cmd);
-    TCLAP::ValueArg<double> shortSpacingArg(
-        "", "short-spacing", "keyframe spacing (m), Table II run", false, 2.0, "M", cmd);
-    TCLAP::ValueArg<double> longSpacingArg("", "long-spacing", "keyframe spacing (m), long run",
-                                           false, 5.0, "M", cmd);
-    TCLAP::ValueArg<double> windowArg("", "window", "window half-size (m)", false, 50.0, "M", cmd);
-    TCLAP::ValueArg<int> scansArg("", "scans", "real scans merged into the world", false, 20, "N",
-                                  cmd);
-    TCLAP::ValueArg<std::string> csvArg("", "csv", "write every 100 m sample (CSV)", false, "",
-                                        "FILE", cmd);
-    TCLAP::SwitchArg quickArg("", "quick", "0.3 km / 2 km (smoke run)", cmd);
-    locus::OneLineErrorOutput out;
-    cmd.setOutput(&out);
-    if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
-
-    const auto t0 = Clock::now();
-    double shortM = 1000 * shortArg.getValue(), longM = 1000 * longArg.getValue();
-    if (quickArg.getValue())
-    {
-        shortM = 300;
-        longM = 2000;
-    }
-    const double window = windowArg.getValue();
-    if (!(shortM > 0) || !(longM > 0)) throw locus::Error("--short-km/--long-km: must be > 0");
-    if (!(window > 1)) throw locus::Error("--window: must be > 1 m");
-    if (!(shortSpacingArg.getValue() > 0.1) || !(longSpacingArg.getValue() > 0.1))
-        throw locus::Error("--short-spacing/--long-spacing: must be > 0.1 m");
-    if (scansArg.getValue() < 1 || scansArg.getValue() > 80)
-        throw locus::Error("--scans: must be in [1, 80]");
-
-    std::string data = dataArg.getValue();
-    if (data.empty())
-    {
-        const char* env = std::getenv("LOCUS_DATA_DIR");
-        data = env && *env ? env : LOCUS_BENCH_DEFAULT_DATA;
-    }
-    const std::string hallDir = data + "/balm_os0_indoor";
-    World world;
-    if (std::filesystem::exists(hallDir + "/poses_kitti.txt"))
-        world = realWorld(hallDir, scansArg.getValue());
-    else
-    {
-        if (dataArg.isSet()) throw locus::Error("--data: no balm_os0_indoor in " + data);
-        world = syntheticWorld();
-    }
-    std::printf(
-        "world: %s; one %.0f m tile of %zu points (5 cm voxels, PCA normals), "
-        "repeated along x\n",
-        world.source.c_str(), world.tile, world.hall.size());
-    std::printf("scans: 3000 points drawn from the world within 50 m of the robot, 1 cm noise\n");
-    std::printf(
-        "path: S-curve through the tiles (amplitude 8 m, period 1.5 km); window +-%.0f m, "
-        "re-centre %.0f m\n",
-        window, window / 2);
-
     // ---- Table II run ----
     std::vector<RunSpec> specs;
     {
         RunSpec s;
         s.lengthM = shortM;
-        s.spacing = shortSpacingArg.getValue();
+        s.spacing = shortSpacing;
         s.label = "unbounded ikd_tree 0.001";
         s.params = mapParams("ikd_tree", 0.001, 1e7);
         s.params.recenterDistance = 1e7;
@@ -647,7 +589,7 @@ int run(int argc, char** argv)
     {
         RunSpec s = specs[i];
         s.lengthM = longM;
-        s.spacing = longSpacingArg.getValue();
+        s.spacing = longSpacing;
         s.knnEvery = 0;
         longSpecs.push_back(s);
     }
@@ -697,6 +639,8 @@ int run(int argc, char** argv)
                 }
             std::printf(" | %6.2f MB/km RSS %6.2f map", slope(x, yr), slope(x, ym));
         }
+        std::printf("\n%8s", "CPU s");
+        for (const auto& r : rs) std::printf(" | %-28.2f", r.cpu);
         std::printf("\n(slope: least squares over the samples after %.0f m)\n", from);
     };
     std::printf("\n== Memory vs distance, %.1f km run (every 100 m) ==\n", shortM / 1000);
@@ -711,9 +655,98 @@ int run(int argc, char** argv)
         longM / 1000, longSpecs[0].spacing, longM >= 5000 ? 1000.0 : 200.0);
     printSeries(longSpecs, longResults, longM, longM >= 5000 ? 1000.0 : 200.0);
 
+    if (!csv.empty())
+    {
+        std::ofstream f(csv);
+        if (!f) throw locus::Error(csv + ": cannot write");
+        f << "run,map,distance_m,rss_mb,map_mb,points\n";
+        auto dump =
+            [&](const char* run, const std::vector<RunSpec>& ss, const std::vector<RunResult>& rs)
+        {
+            for (std::size_t i = 0; i < ss.size(); i++)
+                for (const auto& s : rs[i].samples)
+                    f << run << ',' << ss[i].label << ',' << s.distance << ',' << s.rssMB << ','
+                      << s.mapMB << ',' << s.points << '\n';
+        };
+        dump("short", specs, results);
+        dump("long", longSpecs, longResults);
+        std::printf("\nsamples: %s\n", csv.c_str());
+    }
+}
+
+int run(int argc, char** argv)
+{
+    TCLAP::CmdLine cmd("locus-bench-maps: sliding-window local maps on a long replay", ' ', "0.1");
+    TCLAP::ValueArg<std::string> dataArg(
+        "", "data", "shared data folder (uses balm_os0_indoor/scans; synthetic corridor if absent)",
+        false, "", "DIR", cmd);
+    TCLAP::ValueArg<double> shortArg("", "short-km", "length of the Table II run", false, 1.0, "KM",
+                                     cmd);
+    TCLAP::ValueArg<double> longArg("", "long-km", "length of the memory run", false, 10.0, "KM",
+                                    cmd);
+    TCLAP::ValueArg<double> shortSpacingArg(
+        "", "short-spacing", "keyframe spacing (m), Table II run", false, 2.0, "M", cmd);
+    TCLAP::ValueArg<double> longSpacingArg("", "long-spacing", "keyframe spacing (m), long run",
+                                           false, 5.0, "M", cmd);
+    TCLAP::ValueArg<double> windowArg("", "window", "window half-size (m)", false, 50.0, "M", cmd);
+    TCLAP::ValueArg<int> scansArg("", "scans", "real scans merged into the world", false, 20, "N",
+                                  cmd);
+    TCLAP::ValueArg<std::string> csvArg("", "csv", "write every 100 m sample (CSV)", false, "",
+                                        "FILE", cmd);
+    TCLAP::SwitchArg quickArg("", "quick", "0.3 km / 2 km (smoke run)", cmd);
+    TCLAP::SwitchArg latencyArg("", "latency-only",
+                                "only the double-buffered k-NN latency during rebuilds", cmd);
+    locus::OneLineErrorOutput out;
+    cmd.setOutput(&out);
+    if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
+
+    const auto t0 = Clock::now();
+    double shortM = 1000 * shortArg.getValue(), longM = 1000 * longArg.getValue();
+    if (quickArg.getValue())
+    {
+        shortM = 300;
+        longM = 2000;
+    }
+    const double window = windowArg.getValue();
+    if (!(shortM > 0) || !(longM > 0)) throw locus::Error("--short-km/--long-km: must be > 0");
+    if (!(window > 1)) throw locus::Error("--window: must be > 1 m");
+    if (!(shortSpacingArg.getValue() > 0.1) || !(longSpacingArg.getValue() > 0.1))
+        throw locus::Error("--short-spacing/--long-spacing: must be > 0.1 m");
+    if (scansArg.getValue() < 1 || scansArg.getValue() > 80)
+        throw locus::Error("--scans: must be in [1, 80]");
+
+    std::string data = dataArg.getValue();
+    if (data.empty())
+    {
+        const char* env = std::getenv("LOCUS_DATA_DIR");
+        data = env && *env ? env : LOCUS_BENCH_DEFAULT_DATA;
+    }
+    const std::string hallDir = data + "/balm_os0_indoor";
+    World world;
+    if (std::filesystem::exists(hallDir + "/poses_kitti.txt"))
+        world = realWorld(hallDir, scansArg.getValue());
+    else
+    {
+        if (dataArg.isSet()) throw locus::Error("--data: no balm_os0_indoor in " + data);
+        world = syntheticWorld();
+    }
+    std::printf(
+        "world: %s; one %.0f m tile of %zu points (5 cm voxels, PCA normals), "
+        "repeated along x\n",
+        world.source.c_str(), world.tile, world.hall.size());
+    std::printf("scans: 3000 points drawn from the world within 50 m of the robot, 1 cm noise\n");
+    std::printf(
+        "path: S-curve through the tiles (amplitude 8 m, period 1.5 km); window +-%.0f m, "
+        "re-centre %.0f m\n",
+        window, window / 2);
+
+    if (!latencyArg.getValue())
+        runTableAndLong(world, shortM, longM, window, shortSpacingArg.getValue(),
+                        longSpacingArg.getValue(), csvArg.getValue());
+
     // ---- Double-buffered latency while rebuilding ----
-    const LatencyResult lat =
-        deserializeLatency(inChild([&] { return serialize(runLatency(world, specs[2].params)); }));
+    const LatencyResult lat = deserializeLatency(inChild(
+        [&] { return serialize(runLatency(world, mapParams("double_buffered", 0.1, window))); }));
     std::vector<double> wallOv, cpuOv;
     for (std::size_t i = 0; i < lat.wallMs.size(); i++)
         if (lat.overlapped[i])
@@ -742,23 +775,6 @@ int run(int argc, char** argv)
         "(wall includes preemption by other processes on a shared machine; thread CPU is "
         "the search work itself)\n");
 
-    if (csvArg.isSet())
-    {
-        std::ofstream f(csvArg.getValue());
-        if (!f) throw locus::Error(csvArg.getValue() + ": cannot write");
-        f << "run,map,distance_m,rss_mb,map_mb,points\n";
-        auto dump =
-            [&](const char* run, const std::vector<RunSpec>& ss, const std::vector<RunResult>& rs)
-        {
-            for (std::size_t i = 0; i < ss.size(); i++)
-                for (const auto& s : rs[i].samples)
-                    f << run << ',' << ss[i].label << ',' << s.distance << ',' << s.rssMB << ','
-                      << s.mapMB << ',' << s.points << '\n';
-        };
-        dump("short", specs, results);
-        dump("long", longSpecs, longResults);
-        std::printf("\nsamples: %s\n", csvArg.getValue().c_str());
-    }
     std::printf("\ntotal wall time %.1f s\n", seconds(t0, Clock::now()));
     return 0;
 }

@@ -363,10 +363,14 @@ MapMemory DoubleBufferedMap::memory() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
     MapMemory m;
-    for (const MapSnapshot* s : {active_.get(), ready_.get(), jobBase_.get()})
+    // Every distinct live snapshot: the active one, a finished one not yet swapped in, and the
+    // base of the running rebuild (after a swap it may be neither).
+    const MapSnapshot* snaps[3] = {active_.get(), ready_.get(), jobBase_.get()};
+    for (int i = 0; i < 3; i++)
     {
-        if (!s || (s == jobBase_.get() && (s == active_.get() || s == ready_.get()))) continue;
-        const MapMemory sm = s->memory();
+        if (!snaps[i] || (i >= 1 && snaps[i] == snaps[0]) || (i == 2 && snaps[2] == snaps[1]))
+            continue;
+        const MapMemory sm = snaps[i]->memory();
         m.points += sm.points;
         m.index += sm.index;
     }
