@@ -70,7 +70,7 @@ scan_to_map:            # paper step 8
   max_correspondence_distance: 0.5
   max_iterations: 20
   solver_iterations: 3
-  transformation_epsilon: 1.0e-5
+  transformation_epsilon: 1.0e-4  # step in m/rad (the original's 1e-5 is PCL's squared change)
   covariance_epsilon: 1.0e-3
   robust_loss: none
   max_translation: 1.0

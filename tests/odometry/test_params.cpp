@@ -43,7 +43,7 @@ TEST(OdometryParams, DefaultsAreThePapers)
     EXPECT_EQ(p.preprocess.normals.k, 20);
     EXPECT_DOUBLE_EQ(p.scanToScan.registration.maxCorrespondenceDistance, 1.0);
     EXPECT_DOUBLE_EQ(p.scanToScan.registration.transformationEpsilon, 1e-3);
-    EXPECT_DOUBLE_EQ(p.scanToMap.registration.transformationEpsilon, 1e-5);
+    EXPECT_DOUBLE_EQ(p.scanToMap.registration.transformationEpsilon, 1e-4);  // see defaults()
     EXPECT_DOUBLE_EQ(p.scanToScan.maxTranslation, 1.0);
     EXPECT_DOUBLE_EQ(p.keyframes.translation, 1.0);
     EXPECT_DOUBLE_EQ(p.keyframes.rotation, 0.3);

@@ -20,7 +20,9 @@ OdometryParams OdometryParams::defaults()
     // Scan-to-submap (original: 0.2 m, epsilon 1e-5, 20 iterations). Our map holds voxel
     // centroids of keyframes, so a wider gate than 0.2 m is needed at coarse leaf sizes.
     p.scanToMap.registration.maxCorrespondenceDistance = 0.5;
-    p.scanToMap.registration.transformationEpsilon = 1e-5;
+    // The original's epsilons are PCL's, a bound on the SQUARED change of the transform; ours bound
+    // the step itself (m and rad), so 1e-4 here is still tighter than the original's 1e-5.
+    p.scanToMap.registration.transformationEpsilon = 1e-4;
     p.scanToMap.registration.maxIterations = 20;
     p.scanToMap.gateLeafFactor = 1.0;
     return p;
