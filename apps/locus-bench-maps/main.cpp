@@ -1,5 +1,6 @@
 // locus-bench-maps: sliding-window local maps on a long replay (LOCUS 2.0 Table II / Fig. 5b).
 //   locus-bench-maps [--data DIR] [--short-km 1] [--long-km 10] [--quick] [--csv FILE]
+//                    [--latency-only] [--odometry [--params P.yaml]]
 // The world is a real hall (balm_os0_indoor scans merged at their reference poses) repeated along
 // x; at keyframes along a long path (a gentle S-curve) a 3000-point scan is drawn from the world
 // around the robot and inserted, the window slides, and every few keyframes a k-NN batch (k = 5,
@@ -14,6 +15,7 @@
 #include <locus/io/SequenceFiles.h>
 #include <locus/maps/DoubleBufferedMap.h>
 #include <locus/maps/LocalMap.h>
+#include <locus/odometry/LidarOdometry.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 #include <locus/preprocess/NormalEstimator.h>
 #include <malloc.h>
@@ -37,6 +39,9 @@
 
 #ifndef LOCUS_BENCH_DEFAULT_DATA
 #define LOCUS_BENCH_DEFAULT_DATA ""
+#endif
+#ifndef LOCUS_BENCH_DEFAULT_PARAMS
+#define LOCUS_BENCH_DEFAULT_PARAMS "params/default.yaml"
 #endif
 
 namespace
@@ -674,6 +679,59 @@ void runTableAndLong(const World& world, double shortM, double longM, double win
     }
 }
 
+/// Odometry with each map type on the real sequence with a reference trajectory (the issue's
+/// "accuracy within 10 % of the best map" target): translation APE after aligning the first pose.
+void runOdometry(const std::string& hallDir, const std::string& paramsPath)
+{
+    const auto ref = locus::readKittiPoses(hallDir + "/poses_kitti.txt");
+    const auto times = locus::readTimesFile(hallDir + "/times.txt");
+    const auto files = locus::listScanFiles(hallDir + "/scans", "bin");
+    const std::size_t n = std::min({ref.size(), times.size(), files.size()});
+    std::vector<PointCloud> scans(n);
+    for (std::size_t i = 0; i < n; i++) locus::readKittiBin(files[i], scans[i]);
+    std::printf("\n== Odometry (%s) on balm_os0_indoor, %zu scans, with each map type ==\n",
+                paramsPath.c_str(), n);
+    std::printf("%-16s %10s %10s %10s %10s %10s %9s\n", "map", "APE rmse m", "APE max m", "final m",
+                "ms/scan", "map pts", "map MB");
+    for (const char* type : {"double_buffered", "ikd_tree", "voxel_hash"})
+    {
+        const std::string text = inChild(
+            [&]
+            {
+                locus::OdometryParams prm = locus::loadOdometryParams(paramsPath);
+                prm.map.type = type;
+                locus::LidarOdometry odom(prm);
+                double se = 0, mx = 0, last = 0, ms = 0;
+                std::size_t posed = 0;
+                for (std::size_t i = 0; i < n; i++)
+                {
+                    if (!odom.processBodyCloud(scans[i], times[i], Eigen::Vector3f::Zero()))
+                        continue;
+                    const Eigen::Vector3d e = odom.currentPose().T.translation() -
+                                              (ref[0].inverse() * ref[i]).translation();
+                    se += e.squaredNorm();
+                    mx = std::max(mx, e.norm());
+                    last = e.norm();
+                    ms += odom.lastStats().msTotal;
+                    posed++;
+                }
+                odom.localMap().sync();
+                std::ostringstream o;
+                o << std::sqrt(se / double(std::max<std::size_t>(1, posed))) << ' ' << mx << ' '
+                  << last << ' ' << ms / double(std::max<std::size_t>(1, posed)) << ' '
+                  << odom.localMap().size() << ' ' << double(odom.localMap().memoryBytes()) / 1e6
+                  << ' ' << posed;
+                return o.str();
+            });
+        std::istringstream in(text);
+        double rmse, mx, last, ms, mb;
+        std::size_t pts, posed;
+        in >> rmse >> mx >> last >> ms >> pts >> mb >> posed;
+        std::printf("%-16s %10.3f %10.3f %10.3f %10.1f %10zu %9.1f%s\n", type, rmse, mx, last, ms,
+                    pts, mb, posed == n ? "" : "  (scans skipped)");
+    }
+}
+
 int run(int argc, char** argv)
 {
     TCLAP::CmdLine cmd("locus-bench-maps: sliding-window local maps on a long replay", ' ', "0.1");
@@ -694,6 +752,10 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<std::string> csvArg("", "csv", "write every 100 m sample (CSV)", false, "",
                                         "FILE", cmd);
     TCLAP::SwitchArg quickArg("", "quick", "0.3 km / 2 km (smoke run)", cmd);
+    TCLAP::SwitchArg odomArg("", "odometry",
+                             "also run the odometry with each map type on balm_os0_indoor", cmd);
+    TCLAP::ValueArg<std::string> paramsArg("", "params", "odometry parameters for --odometry",
+                                           false, LOCUS_BENCH_DEFAULT_PARAMS, "P.yaml", cmd);
     TCLAP::SwitchArg latencyArg("", "latency-only",
                                 "only the double-buffered k-NN latency during rebuilds", cmd);
     locus::OneLineErrorOutput out;
@@ -775,6 +837,12 @@ int run(int argc, char** argv)
         "(wall includes preemption by other processes on a shared machine; thread CPU is "
         "the search work itself)\n");
 
+    if (odomArg.getValue())
+    {
+        if (!std::filesystem::exists(hallDir + "/poses_kitti.txt"))
+            throw locus::Error("--odometry: needs " + hallDir);
+        runOdometry(hallDir, paramsArg.getValue());
+    }
     std::printf("\ntotal wall time %.1f s\n", seconds(t0, Clock::now()));
     return 0;
 }
