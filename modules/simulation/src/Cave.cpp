@@ -22,9 +22,10 @@ namespace
 constexpr double kDeg = M_PI / 180;
 constexpr double kTwoPi = 2 * M_PI;
 
-/// The cave's cross-section: r(s, phi) in polar coordinates around the axis, phi measured from
-/// the left (horizontal) towards up. A noisy circle (angular modes k = 2..11 with amplitudes and
-/// phases drifting along s, plus along-s roughness) cut by a floor plane with small bumps.
+/// The cave's cross-section around its ideal axis (kAxisHeight above the path, straight up), phi
+/// measured from the left (horizontal) towards up: a noisy circle (angular modes k = 2..11 with
+/// amplitudes and phases drifting along s, plus along-s roughness) cut by a floor plane with
+/// small bumps.
 class CaveProfile
 {
    public:
@@ -58,7 +59,8 @@ class CaveProfile
         for (auto& b : bumps_) b = {kTwoPi / rng.uniform(1.5, 5), rng.uniform(0, kTwoPi)};
     }
 
-    double operator()(double s, double phi) const
+    /// Noisy wall radius around the ideal axis.
+    double wall(double s, double phi) const
     {
         double rel = 1.0;
         for (const Mode& m : modes_)
@@ -68,14 +70,15 @@ class CaveProfile
             rel += amp * std::cos(m.k * phi + psi);
         }
         for (const auto& a : along_) rel += 0.03 * std::sin(a[0] * s + a[1]);
-        const double rWall = radius_.value(s) * rel;
-        const double down = -std::sin(phi);
-        if (down < 1e-6) return rWall;
-        const double depth =
-            floorDepth_ +
-            0.025 * std::sin(bumps_[0][0] * s + bumps_[0][1]) * std::cos(2 * phi + bumps_[1][1]) +
-            0.015 * std::sin(bumps_[1][0] * s + bumps_[2][1]);
-        return std::min(rWall, depth / down);
+        return radius_.value(s) * rel;
+    }
+    /// Depth of the floor plane below the ideal axis, with bumps of a couple of centimetres.
+    double floor(double s, double phi) const
+    {
+        return floorDepth_ +
+               0.012 * std::sin(bumps_[0][0] * s + bumps_[0][1]) *
+                   std::cos(2 * phi + bumps_[1][1]) +
+               0.008 * std::sin(bumps_[1][0] * s + bumps_[2][1]);
     }
 
    private:
@@ -130,9 +133,11 @@ std::unique_ptr<TubeWorld> TubeWorld::cave(const WorldParams& params)
     w->axisHeight_ = kAxisHeight;
     w->buildCells(kCellLength);
 
-    // Radius table: one row per knot, in the knot's cell frame; the profile is defined in the
-    // up-aligned frame (B horizontal, N up) so that the floor stays at the bottom whatever the
-    // rotation-minimising frame has accumulated.
+    // Radius table: one row per knot, in polar coordinates around the cells' axis (the path
+    // polyline lifted along the rotation-minimising N, continuous across mitre planes). The
+    // section itself is defined around the ideal axis, lifted straight up (up-aligned frame),
+    // so that the floor stays under the robot whatever roll the rotation-minimising frame has
+    // accumulated: each table entry is the distance from the cell axis to that surface.
     const std::size_t n = w->cells_.size();
     constexpr int K = kBins;
     w->table_.assign((n + 1) * (K + 1), 0.0f);
@@ -142,36 +147,29 @@ std::unique_ptr<TubeWorld> TubeWorld::cave(const WorldParams& params)
     {
         const Cell& c = w->cells_[std::min(k, n - 1)];
         const double s = k == n ? total : c.s0;
+        const Eigen::Vector3d knot = k == n ? c.c1 : c.c0;
         const Eigen::Vector3d bUp = Eigen::Vector3d::UnitZ().cross(c.T).normalized();
         const Eigen::Vector3d nUp = c.T.cross(bUp);
+        const Eigen::Vector3d e = (knot + kAxisHeight * c.N) - (knot + kAxisHeight * nUp);
         float* row = &w->table_[k * (K + 1)];
         for (int j = 0; j < K; j++)
         {
             const Eigen::Vector3d v = dirs[j].x() * c.B + dirs[j].y() * c.N;
-            row[j] = static_cast<float>(profile(s, std::atan2(v.dot(nUp), v.dot(bUp))));
+            const double phiV = std::atan2(v.dot(nUp), v.dot(bUp));
+            // Wall: |e + t v| = R(angle of e + t v), by fixed-point iteration (|e| is small).
+            double t = profile.wall(s, phiV);
+            const double ev = e.dot(v), ee = e.squaredNorm();
+            for (int it = 0; it < 6; it++)
+            {
+                const Eigen::Vector3d d = e + t * v;
+                const double rho = profile.wall(s, std::atan2(d.dot(nUp), d.dot(bUp)));
+                t = -ev + std::sqrt(std::max(0.0, ev * ev - ee + rho * rho));
+            }
+            const double vn = v.dot(nUp);
+            if (vn < -1e-9) t = std::min(t, (-profile.floor(s, phiV) - e.dot(nUp)) / vn);
+            row[j] = static_cast<float>(t);
         }
         row[K] = row[0];
-    }
-    // Per-cell shell bounds and slope bound of the residual g = r - R along a unit ray.
-    for (std::size_t k = 0; k < n; k++)
-    {
-        Cell& c = w->cells_[k];
-        const float* r0 = &w->table_[k * (K + 1)];
-        const float* r1 = r0 + (K + 1);
-        float lo = r0[0], hi = r0[0];
-        double dPhi = 0, dS = 0;
-        for (int j = 0; j < K; j++)
-        {
-            lo = std::min({lo, r0[j], r1[j]});
-            hi = std::max({hi, r0[j], r1[j]});
-            const double ang = std::acos(std::clamp(dirs[j].dot(dirs[j + 1]), -1.0, 1.0));
-            dPhi = std::max(
-                {dPhi, std::abs(r0[j + 1] - r0[j]) / ang, std::abs(r1[j + 1] - r1[j]) / ang});
-            dS = std::max(dS, static_cast<double>(std::abs(r1[j] - r0[j])));
-        }
-        c.rMin = lo;
-        c.rMax = hi;
-        c.lip = static_cast<float>(1.25 * (1.0 + dPhi / lo + dS / c.len));
     }
     w->assignFeatures();
     return w;

@@ -1,6 +1,7 @@
 #include <locus/common/Error.h>
 #include <locus/simulation/CentreLine.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -45,10 +46,24 @@ Eigen::Vector3d CentreLine::tangent(double s) const
 
 Eigen::Vector3d CentreLine::integrate(double s0, double s1) const
 {
-    const double half = 0.5 * (s1 - s0), mid = 0.5 * (s0 + s1);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 5; i++) sum += kWeights[i] * tangent(mid + half * kNodes[i]);
-    return half * sum;
+    if (s1 < s0) return -integrate(s1, s0);
+    // Gauss-Legendre is exact to ~1e-13 where the profiles are analytic: split the interval at
+    // the step boundaries, where they are only C2.
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    double a = s0;
+    while (a < s1)
+    {
+        // Pieces of at most 0.25 m keep the error below 1e-12 m even on the steepest profile
+        // steps (urban stair ramps: 1.2 m).
+        const double b =
+            std::min({s1, a + 0.25, heading_.nextBoundaryAfter(a), pitch_.nextBoundaryAfter(a)});
+        const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int i = 0; i < 5; i++) sum += kWeights[i] * tangent(mid + half * kNodes[i]);
+        total += half * sum;
+        a = b;
+    }
+    return total;
 }
 
 Eigen::Vector3d CentreLine::position(double s) const

@@ -107,7 +107,10 @@ mrpt::obs::CObservation::Ptr LidarSimulator::sweep(std::int64_t startUs, std::ui
         }
         if (velodyne)
         {
-            const std::uint32_t gps = static_cast<std::uint32_t>((runStartUs + tUs) % 3600000000LL);
+            // GPS microseconds past the hour: the sweep start plus the nominal packet offset
+            // (MRPT decodes it to packetOffsetUs(p), the time the packet was cast at).
+            const std::uint32_t gps = static_cast<std::uint32_t>(
+                (runStartUs + startUs + Vlp16::nominalPacketOffsetUs(p)) % 3600000000LL);
             Vlp16::encodePacket(p, dist_.data(), intensity_.data(), gps, velo->scan_packets[p]);
         }
         else

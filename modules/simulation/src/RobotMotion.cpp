@@ -70,7 +70,20 @@ RobotMotion::RobotMotion(const World& world, const MotionParams& params)
     if (!(p.spinRampTime >= 0.05 && p.spinRampTime <= 10))
         throw Error("motion spinRampTime " + std::to_string(p.spinRampTime) +
                     ": must be in [0.05, 10] s");
-    const double vc = p.speed;
+    // A run too short to reach the cruise speed peaks at the speed whose speed-up and slow-down
+    // ramps together cover it.
+    double vc = p.speed;
+    const double length = sEnd_ - sStart_;
+    if (vc * rampDuration(vc) > length)
+    {
+        double lo = 0, hi = vc;
+        for (int it = 0; it < 100; it++)
+        {
+            const double mid = 0.5 * (lo + hi);
+            (mid * rampDuration(mid) > length ? hi : lo) = mid;
+        }
+        vc = lo;
+    }
     const double rampDist = 0.5 * vc * rampDuration(vc);
     if (p.spinYawRateDeg > 0 && !(p.spinEvery >= 2 * rampDist + 1))
         throw Error("motion spinEvery " + std::to_string(p.spinEvery) + ": must be at least " +

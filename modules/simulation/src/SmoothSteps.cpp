@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace locus::simulation
@@ -42,6 +43,18 @@ void SmoothSteps::addStep(double start, double width, double delta)
     s.vBefore = endValue();
     s.integralAtStart = start >= 0 ? integral(start) : 0.0;
     steps_.push_back(s);
+}
+
+double SmoothSteps::nextBoundaryAfter(double x) const
+{
+    auto it = std::upper_bound(steps_.begin(), steps_.end(), x,
+                               [](double v, const Step& s) { return v < s.a; });
+    if (it != steps_.begin())
+    {
+        const Step& prev = *(it - 1);
+        if (prev.a + prev.w > x) return prev.a + prev.w;
+    }
+    return it != steps_.end() ? it->a : std::numeric_limits<double>::infinity();
 }
 
 double SmoothSteps::end() const

@@ -211,109 +211,159 @@ RayStart TubeWorld::locate(const Eigen::Vector3d& p, double sHint) const
     return out;
 }
 
-bool TubeWorld::sectionHit(const Cell& c, std::size_t k, const LocalRay& r, double t0, double t1,
-                           double& tHit, Eigen::Vector3d& normal, float& refl) const
+bool TubeWorld::tunnelSectionHit(const Cell& c, const LocalRay& r, double t0, double t1,
+                                 double& tHit, Eigen::Vector3d& normal, float& refl) const
 {
-    if (analytic_)
+    // Exit of the circular cylinder and entry into the floor plane, in closed form.
+    const double tc = circleExit(r.oy, r.oz, r.dy, r.dz, shape_.radius);
+    double tf = kInf;
+    if (r.dz < -1e-15) tf = (-pathHeight_ - r.zPath) / r.dz;
+    const double t = std::min(tc, tf);
+    if (!(t <= t1)) return false;
+    tHit = std::max(t, t0);
+    if (tc <= tf)
     {
-        const double tc = circleExit(r.oy, r.oz, r.dy, r.dz, shape_.radius);
-        double tf = kInf;
-        if (r.dz < -1e-15) tf = (-pathHeight_ - r.zPath) / r.dz;
-        const double t = std::min(tc, tf);
-        if (!(t <= t1)) return false;
-        tHit = std::max(t, t0);
-        if (tc <= tf)
-        {
-            const double y = r.oy + tHit * r.dy, z = r.oz + tHit * r.dz;
-            normal = -(y * c.B + z * c.N) / shape_.radius;
-            refl = 0.45f;
-        }
-        else
-        {
-            normal = c.N;
-            refl = 0.30f;
-        }
-        return true;
+        const double y = r.oy + tHit * r.dy, z = r.oz + tHit * r.dz;
+        normal = -(y * c.B + z * c.N) / shape_.radius;
+        refl = 0.45f;
     }
+    else
+    {
+        normal = c.N;
+        refl = 0.30f;
+    }
+    return true;
+}
 
-    // Cave: march inside the shell rMin <= r <= rMax, where the surface must lie.
-    const double rMin = c.rMin, rMax = c.rMax;
-    const double q0 =
-        (r.oy + t0 * r.dy) * (r.oy + t0 * r.dy) + (r.oz + t0 * r.dz) * (r.oz + t0 * r.dz);
-    double tA = t0;
-    if (q0 < rMin * rMin)
+double TubeWorld::caveResidualAt(const Eigen::Vector3d& p, std::size_t& k) const
+{
+    // Walk to the cell whose mitre planes enclose p; far outside the tube (beyond the radius of
+    // curvature) adjacent wedges overlap or leave gaps: that is rock.
+    int moved = 0;
+    const std::size_t n = cells_.size();
+    for (std::size_t guard = 0; guard <= n; guard++)
     {
-        tA = circleExit(r.oy, r.oz, r.dy, r.dz, rMin);
-        if (!(tA <= t1)) return false;
-        tA = std::max(tA, t0);
-    }
-    const double tEnd = std::min(t1, circleExit(r.oy, r.oz, r.dy, r.dz, rMax));
-    auto g = [&](double t)
-    {
-        const double ds = r.ds0 + t * r.ds1, de = r.de0 + t * r.de1;
-        const double lambda = std::clamp(ds / std::max(1e-12, ds + de), 0.0, 1.0);
-        return caveResidual(k, r.oy + t * r.dy, r.oz + t * r.dz, lambda);
-    };
-    constexpr double kMinStep = 0.03;
-    double ta = tA, ga = g(ta);
-    double tb = ta, gb = ga;
-    bool bracketed = ga >= 0;
-    while (!bracketed && ta < tEnd)
-    {
-        tb = std::min(tEnd, ta + std::max(-ga / c.lip, kMinStep));
-        gb = g(tb);
-        if (gb >= 0)
+        const Cell& c = cells_[k];
+        const Eigen::Vector3d v = p - c.c0;
+        const double ds = v.dot(c.mStart);
+        if (ds < 0)
         {
+            if (k == 0) return -ds;  // past the start cap
+            if (moved > 0) return 1.0;
+            moved = -1;
+            k--;
+            continue;
+        }
+        const double de = (c.c1 - p).dot(c.mEnd);
+        if (de < 0)
+        {
+            if (k + 1 == n) return -de;  // past the end cap
+            if (moved < 0) return 1.0;
+            moved = +1;
+            k++;
+            continue;
+        }
+        return caveResidual(k, v.dot(c.B), v.dot(c.N) - axisHeight_, ds / std::max(1e-12, ds + de));
+    }
+    return 1.0;
+}
+
+bool TubeWorld::castCave(const RayStart& from, const Eigen::Vector3d& dir, double maxRange,
+                         RayHit& hit) const
+{
+    // Sphere-tracing-like march of the residual g = r - R(s, phi) (negative in free space),
+    // with steps of -g / 1.5 (at least 5 cm), lengthened up to 3x towards the secant estimate
+    // of the root, then Illinois refinement of the first sign change. The step factor is not a
+    // strict Lipschitz bound of the tabulated surface (whose worst slopes, at floor corners,
+    // would make every step tiny) but the cave has no features thinner than ~0.5 m: the tests
+    // check the casts against a 1 cm march of point membership.
+    constexpr double kStepFactor = 1 / 1.5, kMinStep = 0.05, kSecant = 3.0;
+    const Eigen::Vector3d& o = from.point;
+    std::size_t k = from.cell;
+    double t = 0, g = caveResidualAt(o, k);
+    double tp = 0, gp = g;
+    double ta = 0, ga = g, tb = 0, gb = g;
+    bool bracketed = g >= 0;
+    while (!bracketed && t < maxRange)
+    {
+        double step = std::max(-g * kStepFactor, kMinStep);
+        if (t > tp && g > gp)
+            step = std::max(step, std::min(kSecant * step, 0.9 * (-g * (t - tp) / (g - gp))));
+        const double tn = std::min(maxRange, t + step);
+        const double gn = caveResidualAt(o + tn * dir, k);
+        if (gn >= 0)
+        {
+            ta = t;
+            ga = g;
+            tb = tn;
+            gb = gn;
             bracketed = true;
             break;
         }
-        ta = tb;
-        ga = gb;
+        tp = t;
+        gp = g;
+        t = tn;
+        g = gn;
     }
     if (!bracketed) return false;
-    double t = tb;
+    double tr = tb;
     if (ga < 0)
     {
         // Illinois (modified regula falsi) on [ta, tb], g(ta) < 0 <= g(tb).
         int side = 0;
         for (int it = 0; it < 60 && tb - ta > 1e-7; it++)
         {
-            t = (ta * gb - tb * ga) / (gb - ga);
-            const double gt = g(t);
+            tr = (ta * gb - tb * ga) / (gb - ga);
+            const double gt = caveResidualAt(o + tr * dir, k);
             if (gt >= 0)
             {
-                tb = t;
+                tb = tr;
                 gb = gt;
                 if (side == +1) ga *= 0.5;
                 side = +1;
             }
             else
             {
-                ta = t;
+                ta = tr;
                 ga = gt;
                 if (side == -1) gb *= 0.5;
                 side = -1;
             }
-            if (std::abs(gt) < 1e-9) break;
+            if (std::abs(gt) < 1e-6) break;
         }
     }
     else
     {
-        t = ta;
+        tr = ta;
     }
-    tHit = t;
-    // Normal: minus the gradient of the residual across the section (central differences).
-    const double y = r.oy + t * r.dy, z = r.oz + t * r.dz;
-    const double ds = r.ds0 + t * r.ds1, de = r.de0 + t * r.de1;
+    hit.range = tr;
+    hit.reflectivity = 0.35f;
+    // Normal: minus the gradient of the residual across the section; the caps are planes.
+    const Eigen::Vector3d p = o + tr * dir;
+    caveResidualAt(p, k);
+    const Cell& c = cells_[k];
+    const Eigen::Vector3d v = p - c.c0;
+    const double ds = v.dot(c.mStart), de = (c.c1 - p).dot(c.mEnd);
+    if (k == 0 && ds < 1e-5)
+    {
+        hit.normal = c.mStart;
+        return true;
+    }
+    if (k + 1 == cells_.size() && de < 1e-5)
+    {
+        hit.normal = -c.mEnd;
+        return true;
+    }
+    const double y = v.dot(c.B), z = v.dot(c.N) - axisHeight_;
     const double lambda = std::clamp(ds / std::max(1e-12, ds + de), 0.0, 1.0);
     constexpr double h = 1e-3;
-    const double gy = caveResidual(k, y + h, z, lambda) - caveResidual(k, y - h, z, lambda);
-    const double gz = caveResidual(k, y, z + h, lambda) - caveResidual(k, y, z - h, lambda);
-    Eigen::Vector3d grad = gy * c.B + gz * c.N;
+    const double g0 = caveResidual(k, y, z, lambda);
+    const Eigen::Vector3d grad = (caveResidual(k, y + h, z, lambda) - g0) * c.B +
+                                 (caveResidual(k, y, z + h, lambda) - g0) * c.N;
     const double gn = grad.norm();
-    normal = gn > 1e-12 ? Eigen::Vector3d(-grad / gn)
-                        : Eigen::Vector3d(-(y * c.B + z * c.N).normalized());
-    refl = 0.35f;
+    hit.normal = gn > 1e-12 ? Eigen::Vector3d(-grad / gn)
+                            : Eigen::Vector3d(-(y * c.B + z * c.N).normalized());
+    if (hit.normal.dot(dir) > 0) hit.normal = -hit.normal;
     return true;
 }
 
@@ -321,6 +371,7 @@ bool TubeWorld::castRay(const RayStart& from, const Eigen::Vector3d& dir, double
                         RayHit& hit) const
 {
     if (!from.inFreeSpace) return false;
+    if (!analytic_) return castCave(from, dir, maxRange, hit);
     const Eigen::Vector3d& o = from.point;
     std::size_t k = from.cell;
     double t = 0;
@@ -377,7 +428,7 @@ bool TubeWorld::castRay(const RayStart& from, const Eigen::Vector3d& dir, double
         double tSec;
         Eigen::Vector3d nSec;
         float reflSec;
-        if (sectionHit(c, k, r, t, tLimit, tSec, nSec, reflSec))
+        if (tunnelSectionHit(c, r, t, tLimit, tSec, nSec, reflSec))
         {
             if (tSec > maxRange) return false;
             hit.range = tSec;

@@ -10,7 +10,8 @@ namespace locus::simulation
 /// An arc-length parametrised 3-D curve s in [0, length]: heading theta(s) (about the world z
 /// axis) and climb angle gamma(s) (positive up) are C2 SmoothSteps, the unit tangent is
 /// T = (cos gamma cos theta, cos gamma sin theta, sin gamma) and the position is its integral,
-/// evaluated with 5-point Gauss-Legendre quadrature from knots 0.5 m apart (error ~1e-10 m), so
+/// evaluated with 5-point Gauss-Legendre quadrature from knots 0.5 m apart, split at the profiles'
+/// step boundaries (error ~1e-12 m), so
 /// positions, tangents and their s-derivatives are exact up to rounding.
 /// position(origin) = 0: the world frame of a run is the robot's start pose.
 class CentreLine

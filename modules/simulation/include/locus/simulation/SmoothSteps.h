@@ -33,6 +33,10 @@ class SmoothSteps
     /// Integral of the value over [0, x], x >= 0.
     double integral(double x) const;
 
+    /// The first step boundary (start or end of a step) strictly after x, +inf if none: the
+    /// profile is analytic between boundaries (only C2 across them).
+    double nextBoundaryAfter(double x) const;
+
     /// Where the last step ends (0 without steps).
     double end() const;
     /// The value after the last step.

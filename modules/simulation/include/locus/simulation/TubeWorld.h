@@ -26,8 +26,8 @@ struct TunnelShape
 ///    floor) and a floor plane: rays are intersected in closed form (exact).
 ///  - Cave: the surface is r = R(s, phi) in polar coordinates around an axis 1 m above the path,
 ///    R tabulated per knot over 128 directions (a noisy radius, cut by a bumpy floor) and
-///    interpolated bilinearly in (s, pseudo-angle); rays march inside the per-cell shell
-///    [min R, max R] with Lipschitz-bounded steps and refine the sign change (Illinois) to 1e-7 m.
+///    interpolated bilinearly in (s, pseudo-angle); rays march the residual r - R from cell to
+///    cell and refine its first sign change (Illinois) to ~1e-6 m.
 /// The two ends of the tube are closed by flat caps. Tunnel walls may carry solid oriented boxes
 /// (cabinets, niches' frames): a few features that make the degenerate tunnel observable.
 class TubeWorld final : public World
@@ -46,6 +46,7 @@ class TubeWorld final : public World
     static std::unique_ptr<TubeWorld> cave(const WorldParams& params);
 
     std::string kind() const override { return analytic_ ? "tunnel" : "cave"; }
+    using World::castRay;
     RayStart locate(const Eigen::Vector3d& p, double sHint) const override;
     bool castRay(const RayStart& from, const Eigen::Vector3d& dir, double maxRange,
                  RayHit& hit) const override;
@@ -62,7 +63,6 @@ class TubeWorld final : public World
         Eigen::Vector3d T, B, N;       ///< frame
         Eigen::Vector3d mStart, mEnd;  ///< mitre plane normals, pointing along +T
         double s0 = 0, len = 0;
-        float rMin = 0, rMax = 0, lip = 1;  ///< cave: shell bounds and slope bound of R
         std::uint32_t featBegin = 0, featEnd = 0;
     };
     /// Section geometry of one cell along a ray, in the cell's coordinates.
@@ -71,9 +71,13 @@ class TubeWorld final : public World
     TubeWorld(CentreLine line, double robotEnd, double pathHeight, bool analytic);
     void buildCells(double cellLength);
     void assignFeatures();
-    bool sectionHit(const Cell& c, std::size_t k, const LocalRay& r, double t0, double t1,
-                    double& tHit, Eigen::Vector3d& normal, float& refl) const;
+    bool tunnelSectionHit(const Cell& c, const LocalRay& r, double t0, double t1, double& tHit,
+                          Eigen::Vector3d& normal, float& refl) const;
     double caveResidual(std::size_t k, double y, double z, double lambda) const;
+    /// Residual at p, moving k to the cell that contains it (positive past the caps).
+    double caveResidualAt(const Eigen::Vector3d& p, std::size_t& k) const;
+    bool castCave(const RayStart& from, const Eigen::Vector3d& dir, double maxRange,
+                  RayHit& hit) const;
     bool insideSection(const Cell& c, std::size_t k, const Eigen::Vector3d& p) const;
     static bool rayFeature(const Feature& f, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                            double& t, Eigen::Vector3d& n);

@@ -44,6 +44,7 @@ class UrbanWorld final : public World
     static std::unique_ptr<UrbanWorld> build(const WorldParams& params);
 
     std::string kind() const override { return "urban"; }
+    using World::castRay;
     RayStart locate(const Eigen::Vector3d& p, double sHint) const override;
     bool castRay(const RayStart& from, const Eigen::Vector3d& dir, double maxRange,
                  RayHit& hit) const override;

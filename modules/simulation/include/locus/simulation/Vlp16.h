@@ -25,9 +25,11 @@ namespace locus::simulation
 /// decodes to the simulated point up to the 2 mm range quantisation.
 ///
 /// Time: MRPT stamps every point of a packet with the packet time (observation timestamp + the
-/// packet's GPS microseconds minus the first packet's). The simulator casts all firings of a
-/// packet from the sensor pose at that time, so the decoded per-point time is exactly the time
-/// the point was generated at (packets are 1/150 s = 666.7 us apart, rounded to whole us).
+/// packet's GPS microseconds minus the first packet's, truncated to whole microseconds after a
+/// round trip through seconds as a double, so 2667 us comes back as 2666). The simulator writes
+/// the nominal offsets (1/150 s = 666.7 us apart, rounded to whole us) and casts all firings of
+/// a packet from the sensor pose at the time MRPT will decode, so the decoded per-point time is
+/// exactly the time the point was generated at.
 class Vlp16
 {
    public:
@@ -42,12 +44,23 @@ class Vlp16
     /// The shared, lazily built geometry (thread-safe).
     static const Vlp16& instance();
 
-    /// Offset of packet p from the sweep start, in whole microseconds (round(p * 1e5 / 150)).
-    static std::int64_t packetOffsetUs(int p)
+    /// The GPS offset written in packet p (us after the first packet): round(p * 1e5 / 150).
+    static std::int64_t nominalPacketOffsetUs(int p)
     {
         return (static_cast<std::int64_t>(p) * kSweepUs * 2 + kPacketsPerSweep) /
                (2 * kPacketsPerSweep);
     }
+    /// The packet time MRPT 2.5.8 decodes from a GPS offset of g us: timestampAdd(t, g * 1e-6)
+    /// truncates g * 1e-6 * 1e6 to whole microseconds, so some values come back 1 us short
+    /// (2667 -> 2666.9999999999995 -> 2666).
+    static std::int64_t decodedOffsetUs(std::int64_t g)
+    {
+        const double seconds = static_cast<double>(static_cast<std::uint32_t>(g)) * 1e-6;
+        return static_cast<std::int64_t>(seconds * 1e6);
+    }
+    /// Time of packet p after the sweep start, as MRPT decodes it (at most 1 us before the
+    /// nominal one): the simulator casts the packet's firings at this time.
+    static std::int64_t packetOffsetUs(int p) { return decodedOffsetUs(nominalPacketOffsetUs(p)); }
     /// Ray of laser l in firing f of a sweep, in the sensor frame (unit direction).
     const Eigen::Vector3d& origin(int f, int l) const { return origin_[f * kLasers + l]; }
     const Eigen::Vector3d& direction(int f, int l) const { return dir_[f * kLasers + l]; }
