@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake git pkg-config libmrpt-dev mrpt-apps libceres-dev libnanoflann-dev
       libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
-      libegl-mesa0 libgl1-mesa-dri xvfb xauth x11-apps
+      libegl-mesa0 libgl1-mesa-dri xvfb xauth x11-apps libegl-dev libopengl-dev xdotool
       librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
       libtf2-msgs-dev libstd-msgs-dev python3-rosbag python3-sensor-msgs python3-nav-msgs
       python3-geometry-msgs python3-tf2-msgs python3-std-msgs)

@@ -3,3 +3,8 @@ locus_add_test(NAME test_viz
   DEPENDS locus::viz)
 # test_apps.cpp runs the built programs.
 add_dependencies(test_viz locus-snapshot locus-eval)
+
+# The live viewer under a virtual X server (xvfb-run, xwd, xdotool), kept apart because it takes
+# several seconds.
+locus_add_test(NAME test_viewer SOURCES test_viewer.cpp DEPENDS locus::viz)
+add_dependencies(test_viewer locus-viewer)
