@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Performance benchmarks (issue "Performance"): installs the benchmark-only peers (PCL, Open3D:
+# Debian libpcl-dev, libopen3d-dev, when the archive has them), builds the two benchmark programs
+# in build-bench/ (Release, -DLOCUS_BENCH_PEERS=ON; the library itself never links the peers) and
+# runs them on the shared real data, printing their tables (also saved in $OUT).
+#   scripts/bench.sh                 everything (~6-8 min on 2 loaded cores, build included)
+#   BENCH_REPS=15 BENCH_LOOPS=1 BENCH_THREADS=1,2 scripts/bench.sh
+# Data: $LOCUS_DATA_DIR (default ../shared/data). Timings on a shared machine are noisy: every
+# table carries the 1-minute load average, the registration table interleaves the methods, and the
+# CPU-time columns are robust to load.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install_deps.sh
+
+# Benchmark-only peers (optional: without them the programs time ours alone).
+peers=()
+for p in libpcl-dev libopen3d-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" && continue
+  peers+=("$p")
+done
+if [ ${#peers[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  for p in "${peers[@]}"; do
+    cand=$(apt-cache policy "$p" 2>/dev/null | sed -n 's/^ *Candidate: *//p')
+    if [ -z "$cand" ] || [ "$cand" = "(none)" ]; then
+      echo "[bench] $p is not in the package archive: its rows are skipped"
+      continue
+    fi
+    echo "[bench] installing $p $cand"
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "$p" >/dev/null
+  done
+fi
+
+BUILD_DIR=${BUILD_DIR:-build-bench}
+OUT=${OUT:-out/bench}
+DATA=${LOCUS_DATA_DIR:-$(cd .. && pwd)/shared/data}
+mkdir -p "$OUT"
+export PATH=/usr/bin:$PATH  # Debian python for ROS CMake configs (bag2rawlog), as build.sh does
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DLOCUS_BENCH_PEERS=ON -DLOCUS_BUILD_TESTS=OFF \
+  >"$OUT/configure.log"
+grep "locus-bench" "$OUT/configure.log" || true
+cmake --build "$BUILD_DIR" --target locus-bench-registration locus-bench-pipeline -j"$(nproc)" \
+  >"$OUT/build.log"
+BIN=$BUILD_DIR/bin
+
+echo
+echo "== locus-bench-registration   ($(uptime | sed 's/.*load/load/'))"
+"$BIN/locus-bench-registration" --data "$DATA" --params params/default.yaml \
+  --reps "${BENCH_REPS:-15}" --threads "${BENCH_THREADS:-1,2}" | tee "$OUT/registration.txt"
+
+echo
+echo "== locus-bench-pipeline   ($(uptime | sed 's/.*load/load/'))"
+"$BIN/locus-bench-pipeline" --data "$DATA" --params params/default.yaml \
+  --threads "${BENCH_THREADS:-1,2}" --loops "${BENCH_LOOPS:-1}" \
+  --csv "$OUT/pipeline_scans.csv" | tee "$OUT/pipeline.txt"
+echo
+echo "tables in $OUT/ (registration.txt, pipeline.txt, pipeline_scans.csv); $(uptime | sed 's/.*load/load/')"
