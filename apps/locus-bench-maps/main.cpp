@@ -745,7 +745,7 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<double> shortSpacingArg(
         "", "short-spacing", "keyframe spacing (m), Table II run", false, 2.0, "M", cmd);
     TCLAP::ValueArg<double> longSpacingArg("", "long-spacing", "keyframe spacing (m), long run",
-                                           false, 5.0, "M", cmd);
+                                           false, 10.0, "M", cmd);
     TCLAP::ValueArg<double> windowArg("", "window", "window half-size (m)", false, 50.0, "M", cmd);
     TCLAP::ValueArg<int> scansArg("", "scans", "real scans merged into the world", false, 20, "N",
                                   cmd);
