@@ -18,10 +18,17 @@ namespace
 {
 const mrpt::img::TColor kWhite(255, 255, 255);
 
+/// A fresh directory per test (tests may run in parallel processes under ctest -j).
 std::string outDir()
 {
-    static const std::string d = locus::test::scratchDir("viz_plot");
-    return d;
+    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    static std::string dir, forTest;
+    if (forTest != test)
+    {
+        dir = locus::test::scratchDir("viz_plot_" + test);
+        forTest = test;
+    }
+    return dir;
 }
 
 locus::Trajectory squareTraj(double s)

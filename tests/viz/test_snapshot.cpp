@@ -64,10 +64,17 @@ locus::SnapshotOptions bare(locus::SnapshotView v, int w, int h)
     return o;
 }
 
+/// A fresh directory per test (tests may run in parallel processes under ctest -j).
 std::string outDir()
 {
-    static const std::string d = locus::test::scratchDir("viz_snapshot");
-    return d;
+    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    static std::string dir, forTest;
+    if (forTest != test)
+    {
+        dir = locus::test::scratchDir("viz_snapshot_" + test);
+        forTest = test;
+    }
+    return dir;
 }
 }  // namespace
 
@@ -283,4 +290,19 @@ TEST(VizSnapshot, TimeLapseWritesNumberedFrames)
     ASSERT_TRUE(back.loadFromFile(p));
     EXPECT_EQ(back.getWidth(), 320u);
     EXPECT_THROW(locus::SnapshotTimeLapse(dir, 0, o), locus::Error);
+}
+
+TEST(VizSnapshot, NonFinitePointsDoNotBreakFramingOrRendering)
+{
+    locus::PointCloud c = gridMap();
+    c.push_back(NAN, 0, 0);
+    c.push_back(0, INFINITY, 0);
+    locus::SnapshotInfo info;
+    const auto img =
+        locus::renderMapSnapshot(c, {}, bare(locus::SnapshotView::TopDown, 320, 240), &info);
+    EXPECT_TRUE(std::isfinite(info.camera.metresPerPixel()));
+    EXPECT_TRUE(info.camera.target.allFinite());
+    EXPECT_TRUE(std::isfinite(info.camera.zFar));
+    // The 40 m grid fills the fitted view (0.05 margin): most pixels are map points.
+    EXPECT_GT(locus::test::pixelStats(img, kBg).fractionNotBackground, 0.2);
 }

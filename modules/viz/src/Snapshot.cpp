@@ -222,14 +222,11 @@ mrpt::img::CImage SnapshotRenderer::render(const PointCloud& map,
     if (opt.metresPerPixel > 0 && cam.orthographic) cam.setMetresPerPixel(opt.metresPerPixel);
     if (opt.distance > 0 && !cam.orthographic) cam.distance = opt.distance;
     Eigen::AlignedBox3d clipBox = box;
-    if (!map.empty())
+    // Clip distances hold every (finite) point, not only the percentile box.
+    for (std::size_t i = 0; i < map.size(); i++)
     {
-        // Clip distances hold every point, not only the percentile box.
-        const auto mmx = std::minmax_element(map.x.begin(), map.x.end());
-        const auto mmy = std::minmax_element(map.y.begin(), map.y.end());
-        const auto mmz = std::minmax_element(map.z.begin(), map.z.end());
-        clipBox.extend(Eigen::Vector3d(*mmx.first, *mmy.first, *mmz.first));
-        clipBox.extend(Eigen::Vector3d(*mmx.second, *mmy.second, *mmz.second));
+        const Eigen::Vector3d p = map.pointd(i);
+        if (p.allFinite()) clipBox.extend(p);
     }
     fitClipToBox(cam, clipBox);
     info.camera = cam;
