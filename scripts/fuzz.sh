@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan) into build-fuzz/ and runs each one for a
+# bounded time on its committed seed corpus (tests/fuzz/corpus/<name>/, read only) plus a work
+# corpus in build-fuzz/fuzz-corpus/<name>/. Exits non-zero when a target crashes; the crashing
+# input is kept in build-fuzz/fuzz-artifacts/ (turn it into a test in tests/reliability).
+#   scripts/fuzz.sh [fuzz_target ...]      default: all five
+#   FUZZ_SECONDS=60 (per target)  FUZZ_JOBS=1 (parallel fuzz processes per target)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install_deps.sh  # clang + libclang-rt-14-dev (libFuzzer)
+BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
+SECONDS_EACH=${FUZZ_SECONDS:-60}
+TARGETS=(fuzz_kitti_bin fuzz_pcd fuzz_ply fuzz_rawlog fuzz_params)
+[ $# -gt 0 ] && TARGETS=("$@")
+FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$FLAGS" \
+  -DLOCUS_FUZZ=ON -DLOCUS_TEST_DIRS=fuzz >/dev/null
+cmake --build "$BUILD_DIR" --target "${TARGETS[@]}" -j"$(nproc)" >/dev/null
+
+export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1
+failed=()
+for t in "${TARGETS[@]}"; do
+  name=${t#fuzz_}
+  seeds=tests/fuzz/corpus/$name
+  work=$BUILD_DIR/fuzz-corpus/$name
+  arts=$BUILD_DIR/fuzz-artifacts
+  log=$BUILD_DIR/fuzz-logs/$t.log
+  mkdir -p "$work" "$arts" "$(dirname "$log")"
+  start=$(date +%s)
+  if "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 \
+       -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" "$work" "$seeds" \
+       >"$log" 2>&1; then
+    status=ok
+  else
+    status=FAILED
+    failed+=("$t")
+  fi
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
+  echo "[fuzz] $t: $status, $runs runs in $(($(date +%s) - start)) s, coverage $cov, corpus $(ls "$work" | wc -l) + $(ls "$seeds" | wc -l) seeds"
+  if [ "$status" = FAILED ]; then
+    grep -E "ERROR|SUMMARY|Test unit written|#[0-9]+ 0x" "$log" | head -25 | sed 's/^/[fuzz]   /'
+  fi
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "[fuzz] crashes in: ${failed[*]} (inputs in $BUILD_DIR/fuzz-artifacts/, logs in $BUILD_DIR/fuzz-logs/)"
+  exit 1
+fi
+echo "[fuzz] ${#TARGETS[@]} passed, 0 failed"

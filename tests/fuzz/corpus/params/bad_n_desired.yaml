@@ -1,0 +1,3 @@
+preprocess:
+  voxel:
+    n_desired: 0

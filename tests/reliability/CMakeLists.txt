@@ -1,0 +1,10 @@
+# Reliability: bad files, bad params, bad scans inside a good run, interrupted runs, disk full.
+locus_add_test(NAME test_reliability
+  SOURCES test_bad_files.cpp test_bad_params.cpp test_bad_scans.cpp test_interruption.cpp
+  DEPENDS locus::odometry locus::io)
+target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/tests/registration)
+add_dependencies(test_reliability locus-odometry)
+
+# Soak replay (not a test: scripts/soak.sh runs it for a given duration).
+add_executable(locus-soak soak_replay.cpp)
+target_link_libraries(locus-soak PRIVATE locus::odometry locus::io mrpt::tclap locus_warnings)
