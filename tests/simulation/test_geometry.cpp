@@ -1,8 +1,10 @@
 // Procedural worlds: smooth profiles, centre-lines and exact ray casting.
 #include <gtest/gtest.h>
 #include <locus/common/Error.h>
+#include <locus/common/Trajectory.h>
 #include <locus/simulation/CentreLine.h>
 #include <locus/simulation/Random.h>
+#include <locus/simulation/RobotModel.h>
 #include <locus/simulation/SmoothSteps.h>
 #include <locus/simulation/TubeWorld.h>
 #include <locus/simulation/UrbanWorld.h>
@@ -336,4 +338,35 @@ TEST(Worlds, BadParametersAreErrorsNamingTheParameter)
     EXPECT_THROW(makeWorld(WorldKind::Tunnel, p), locus::Error);
     EXPECT_THROW(parseWorldKind("mine"), locus::Error);
     EXPECT_EQ(parseWorldKind("urban"), WorldKind::Urban);
+}
+
+TEST(Worlds, EveryLidarOfBothRobotsStaysInFreeSpaceAlongTheRun)
+{
+    for (RobotKind robot : {RobotKind::Husky, RobotKind::Spot})
+    {
+        const RobotModel model = RobotModel::make(robot);
+        WorldParams p;
+        p.length = 250;
+        p.seed = 6;
+        p.pathHeight = model.baseHeight;
+        for (WorldKind kind : {WorldKind::Tunnel, WorldKind::Cave, WorldKind::Urban})
+        {
+            const auto w = makeWorld(kind, p);
+            for (double s = w->robotStart(); s <= w->robotEnd(); s += 0.25)
+            {
+                const auto pt = w->centreLine().at(s);
+                const Eigen::Isometry3d body =
+                    Eigen::Translation3d(pt.position) *
+                    Eigen::AngleAxisd(pt.heading.v, Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(-pt.pitch.v, Eigen::Vector3d::UnitY());
+                for (const auto& lidar : model.lidars)
+                {
+                    const Eigen::Vector3d o = body * locus::toIsometry(lidar.pose).translation();
+                    ASSERT_TRUE(w->locate(o, s).inFreeSpace)
+                        << toString(robot) << " " << lidar.label << " in " << w->kind()
+                        << " s=" << s;
+                }
+            }
+        }
+    }
 }
