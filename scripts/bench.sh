@@ -44,6 +44,10 @@ cmake --build "$BUILD_DIR" --target locus-bench-registration locus-bench-pipelin
   >"$OUT/build.log"
 BIN=$BUILD_DIR/bin
 
+# Idle OpenMP workers (Open3D) sleep instead of spinning: spinning workers would steal the CPU of
+# whatever runs next on a loaded machine (measured here: our 2-thread runs up to 4x slower right after
+# Open3D, and Open3D's own 2-thread runs 2-5x slower). Override with OMP_WAIT_POLICY=ACTIVE.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 echo
 echo "== locus-bench-registration   ($(uptime | sed 's/.*load/load/'))"
 "$BIN/locus-bench-registration" --data "$DATA" --params params/default.yaml \

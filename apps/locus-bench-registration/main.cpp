@@ -25,6 +25,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -331,10 +332,12 @@ int run(int argc, char** argv)
     std::printf("pcl: not built (configure with -DLOCUS_BENCH_PEERS=ON and libpcl-dev)\n");
 #endif
 #ifdef LOCUS_BENCH_HAVE_OPEN3D
+    const char* waitPolicy = std::getenv("OMP_WAIT_POLICY");
     std::printf(
         "open3d: RegistrationGeneralizedICP (Open3D %s), defaults + shared limits, "
-        "OpenMP threads\n",
-        LOCUS_BENCH_OPEN3D_VERSION);
+        "OpenMP threads, OMP_WAIT_POLICY=%s (spinning OpenMP workers would also steal the "
+        "CPU of the methods timed after Open3D on a loaded machine)\n",
+        LOCUS_BENCH_OPEN3D_VERSION, waitPolicy ? waitPolicy : "unset (libgomp default)");
 #else
     std::printf("open3d: not built (configure with -DLOCUS_BENCH_PEERS=ON and libopen3d-dev)\n");
 #endif
