@@ -179,14 +179,24 @@ bool LidarOdometry::processMergedLocked(MergedScan& m, std::size_t rawPoints)
     // Motion-distortion correction: each point back to the body frame at the scan stamp, with the
     // IMU rotation when fresh, else the constant-velocity twist (translation always from the
     // model).
+    // Motion-distortion correction: each point back to the body frame at the scan stamp, with the
+    // motion PREDICTED for this sweep (odometry > IMU rotation > constant velocity, the same prior
+    // the registration starts from). Deskewing with the lidar's own last estimate instead feeds
+    // pose errors back through the velocity (an error e becomes e/dt of velocity) and oscillates.
     bool deskewed = false;
-    if (params_.deskew.enabled && m.body.hasTime() && motion_.valid())
+    if (params_.deskew.enabled && m.body.hasTime() && havePrev_ && m.stamp > prevStamp_)
     {
-        const Eigen::Vector3d v = motion_.twist().head<3>();
-        Eigen::Vector3d w = motion_.twist().tail<3>();
-        priors_.angularVelocity(m.stamp, w);  // the IMU rate replaces the model's when fresh
-        deskewed = deskew_.apply(
-            m.body, [&](double t) { return MotionCompensation::constantTwist(v, w, t); });
+        PriorSource src = PriorSource::None;
+        const Eigen::Isometry3d pred = predictLocked(m.stamp, src);
+        if (src != PriorSource::None)
+        {
+            const Eigen::Matrix<double, 6, 1> xi = logSE3(pred) / (m.stamp - prevStamp_);
+            const Eigen::Vector3d v = xi.head<3>();
+            Eigen::Vector3d w = xi.tail<3>();
+            priors_.angularVelocity(m.stamp, w);  // the IMU rate, when fresh, is the best rate
+            deskewed = deskew_.apply(
+                m.body, [&](double t) { return MotionCompensation::constantTwist(v, w, t); });
+        }
     }
     stats_ = ScanStats();
     preprocessor_.processBodyCloud(m.body, m.viewpoint, scan_);
