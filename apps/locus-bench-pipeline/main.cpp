@@ -353,7 +353,8 @@ int run(int argc, char** argv)
         if (!f) throw locus::Error(csvArg.getValue() + ": cannot write");
         f << "dataset,threads,n_desired,loop,index,points_in,points_filtered,leaf,"
              "ms_range,ms_voxel,ms_normals,ms_preprocess,ms_scan_to_scan,ms_scan_to_map,"
-             "ms_map_update,ms_total,cpu_ms,s2s_iterations,s2m_iterations,keyframe,skipped\n";
+             "ms_map_update,ms_total,cpu_ms,s2s_iterations,s2m_iterations,keyframe,skipped,"
+             "recovered,hypotheses,map_points\n";
         for (const RunResult& r : runs)
             for (std::size_t l = 0; l < r.loopRows.size(); l++)
                 for (const ScanRow& s : r.loopRows[l])
@@ -363,7 +364,9 @@ int run(int argc, char** argv)
                       << ',' << s.st.msPreprocess << ',' << s.st.msScanToScan << ','
                       << s.st.msScanToMap << ',' << s.st.msMapUpdate << ',' << s.st.msTotal << ','
                       << s.cpuMs << ',' << s.st.s2sIterations << ',' << s.st.s2mIterations << ','
-                      << int(s.st.keyframe) << ',' << int(s.st.skipped) << '\n';
+                      << int(s.st.keyframe) << ',' << int(s.st.skipped) << ','
+                      << int(s.st.recovered) << ',' << s.st.hypotheses << ',' << s.st.mapPoints
+                      << '\n';
         if (!f) throw locus::Error(csvArg.getValue() + ": write failed");
     }
 
