@@ -9,6 +9,8 @@
 #include <locus/common/Error.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/odometry/LidarOdometry.h>
+#include <locus/viz/RunReport.h>
+#include <locus/viz/Snapshot.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -16,7 +18,9 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <vector>
 
 #include "RunOutputs.h"
@@ -68,6 +72,19 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<int> threadsArg("", "threads", "worker threads (overrides the params file)",
                                     false, 0, "N", cmd);
     TCLAP::SwitchArg quietArg("", "quiet", "no progress bar", cmd);
+    TCLAP::ValueArg<int> snapEveryArg("", "snapshot-every",
+                                      "render a top-down map snapshot every N scans (time-lapse)",
+                                      false, 0, "N", cmd);
+    TCLAP::ValueArg<std::string> snapDirArg("", "snapshot-dir", "folder of the time-lapse PNGs",
+                                            false, "snapshots", "DIR", cmd);
+    TCLAP::ValueArg<std::string> reportArg(
+        "", "report",
+        "write a self-contained run report (Markdown + HTML, plots, "
+        "snapshot) into DIR",
+        false, "", "DIR", cmd);
+    TCLAP::ValueArg<std::string> gtArg("", "gt",
+                                       "reference trajectory (TUM) for the report's APE section",
+                                       false, "", "GT.tum", cmd);
     locus::OneLineErrorOutput out;
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
@@ -84,6 +101,18 @@ int run(int argc, char** argv)
     std::unique_ptr<locus::StatsCsvWriter> stats;
     if (statsArg.isSet()) stats = std::make_unique<locus::StatsCsvWriter>(statsArg.getValue());
     locus::LidarOdometry odom(params);
+    std::unique_ptr<locus::SnapshotTimeLapse> timeLapse;
+    if (snapEveryArg.isSet())
+    {
+        if (snapEveryArg.getValue() < 1) throw locus::Error("--snapshot-every: must be >= 1");
+        timeLapse = std::make_unique<locus::SnapshotTimeLapse>(
+            snapDirArg.getValue(), std::size_t(snapEveryArg.getValue()));
+    }
+    const bool keepRun = reportArg.isSet() || timeLapse;
+    std::vector<locus::ScanStats> allStats;
+    locus::Trajectory trajectory;
+    locus::Trajectory gt;
+    if (gtArg.isSet()) gt = locus::readTum(gtArg.getValue());  // fail early, before the run
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -110,10 +139,18 @@ int run(int argc, char** argv)
         clouds++;
         const locus::ScanStats st = odom.lastStats();
         if (stats) stats->write(st);
+        if (keepRun) allStats.push_back(st);
         if (posed)
         {
             tum.write(odom.currentPose());
             ms.push_back(st.msTotal);
+            if (keepRun) trajectory.push_back(odom.currentPose());
+            if (timeLapse && timeLapse->due(clouds))
+            {
+                locus::PointCloud m;
+                odom.localMap().exportPoints(m);
+                timeLapse->write(st.index, m, trajectory);
+            }
         }
         else if (!quiet)
             std::fprintf(stderr, "\nscan %zu skipped: %s\n", st.index, st.skipReason.c_str());
@@ -150,6 +187,41 @@ int run(int argc, char** argv)
                 ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
     std::printf("CPU: %.0f %% of one core over %.2f s wall; peak RSS %.1f MB\n",
                 100.0 * cpu / std::max(wall, 1e-9), wall, peakRssMB());
+    if (reportArg.isSet())
+    {
+        locus::PointCloud map;
+        odom.localMap().exportPoints(map);
+        locus::RunReportInputs in;
+        in.title = "locus-odometry: " + rawlogArg.getValue();
+        std::ifstream pf(paramsArg.getValue());
+        std::stringstream ps;
+        ps << pf.rdbuf();
+        in.paramsText = ps.str();
+        in.paramsSource = paramsArg.getValue();
+        char buf[128];
+        in.summary.push_back({"input", rawlogArg.getValue()});
+        in.summary.push_back(
+            {"scans processed / skipped",
+             std::to_string(odom.scansProcessed()) + " / " + std::to_string(odom.scansSkipped())});
+        std::snprintf(buf, sizeof(buf), "%.2f / %.2f / %.2f", mean, percentile(ms, 0.95),
+                      ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
+        in.summary.push_back({"ms per scan (mean / p95 / max)", buf});
+        std::snprintf(buf, sizeof(buf), "%.0f %% of one core; peak RSS %.1f MB",
+                      100.0 * cpu / std::max(wall, 1e-9), peakRssMB());
+        in.summary.push_back({"CPU, memory", buf});
+        in.stats = allStats;
+        in.desiredPoints = params.preprocess.voxel.n_desired;
+        in.estimate = trajectory;
+        in.groundTruth = gt;
+        in.map = &map;
+        const auto f = locus::writeRunReport(reportArg.getValue(), in);
+        for (const auto& w : f.warnings)
+            std::fprintf(stderr, "[locus-odometry] report: %s\n", w.c_str());
+        std::printf("report: %s\n", f.html.c_str());
+    }
+    if (timeLapse)
+        std::printf("snapshots: %zu in %s\n", timeLapse->written().size(),
+                    snapDirArg.getValue().c_str());
     std::printf("trajectory: %s\n", tumArg.getValue().c_str());
     if (statsArg.isSet()) std::printf("stats: %s\n", statsArg.getValue().c_str());
     if (mapArg.isSet()) std::printf("map: %s\n", mapArg.getValue().c_str());
