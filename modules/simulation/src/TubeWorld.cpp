@@ -164,14 +164,27 @@ double TubeWorld::caveResidual(std::size_t k, double y, double z, double lambda)
     return r - (a + lambda * (b - a));
 }
 
-bool TubeWorld::insideSection(const Cell& c, std::size_t k, const Eigen::Vector3d& p) const
+Eigen::Vector2d TubeWorld::caveGradient(std::size_t k, double y, double z, double lambda) const
+{
+    // g = r - R(pa, lambda): grad r = (y, z) / r and grad pa = (-z, y) / (|y| + |z|)^2 (the
+    // same in every quadrant of the diamond pseudo-angle); R is linear in pa within a bin.
+    const double r = std::sqrt(y * y + z * z), S = std::abs(y) + std::abs(z);
+    if (r < 1e-9) return {0, 0};
+    const double col = detail::pseudoAngle(y, z) * (kBins / 4.0);
+    const int i = std::min(kBins - 1, static_cast<int>(col));
+    const float* r0 = &table_[k * (kBins + 1)];
+    const float* r1 = r0 + (kBins + 1);
+    const double dRdPa =
+        (kBins / 4.0) * ((1 - lambda) * (r0[i + 1] - r0[i]) + lambda * (r1[i + 1] - r1[i]));
+    const double q = dRdPa / (S * S);
+    return {y / r + q * z, z / r - q * y};
+}
+
+bool TubeWorld::insideTunnelSection(const Cell& c, const Eigen::Vector3d& p) const
 {
     const Eigen::Vector3d v = p - c.c0;
     const double y = v.dot(c.B), zp = v.dot(c.N), z = zp - axisHeight_;
-    if (analytic_) return zp > -pathHeight_ && y * y + z * z < shape_.radius * shape_.radius;
-    const double ds = v.dot(c.mStart), de = (c.c1 - p).dot(c.mEnd);
-    const double lambda = std::clamp(ds / std::max(1e-12, ds + de), 0.0, 1.0);
-    return caveResidual(k, y, z, lambda) < 0;
+    return zp > -pathHeight_ && y * y + z * z < shape_.radius * shape_.radius;
 }
 
 RayStart TubeWorld::locate(const Eigen::Vector3d& p, double sHint) const
@@ -200,7 +213,16 @@ RayStart TubeWorld::locate(const Eigen::Vector3d& p, double sHint) const
     const Cell& c = cells_[ku];
     out.cell = ku;
     if ((p - c.c0).dot(c.mStart) < 0 || (p - c.c1).dot(c.mEnd) > 0) return out;  // past a cap
-    if (!insideSection(c, ku, p)) return out;
+    if (analytic_)
+    {
+        if (!insideTunnelSection(c, p)) return out;
+    }
+    else
+    {
+        std::size_t kc = ku;
+        out.cached = caveResidualAt(p, kc);
+        if (!(out.cached < 0) || kc != ku) return out;
+    }
     for (std::uint32_t j = c.featBegin; j < c.featEnd; j++)
     {
         const Feature& f = features_[cellFeatures_[j]];
@@ -280,7 +302,7 @@ bool TubeWorld::castCave(const RayStart& from, const Eigen::Vector3d& dir, doubl
     constexpr double kStepFactor = 1 / 1.5, kMinStep = 0.05, kSecant = 3.0;
     const Eigen::Vector3d& o = from.point;
     std::size_t k = from.cell;
-    double t = 0, g = caveResidualAt(o, k);
+    double t = 0, g = from.cached;  // the residual at the origin, from locate()
     double tp = 0, gp = g;
     double ta = 0, ga = g, tb = 0, gb = g;
     bool bracketed = g >= 0;
@@ -356,10 +378,8 @@ bool TubeWorld::castCave(const RayStart& from, const Eigen::Vector3d& dir, doubl
     }
     const double y = v.dot(c.B), z = v.dot(c.N) - axisHeight_;
     const double lambda = std::clamp(ds / std::max(1e-12, ds + de), 0.0, 1.0);
-    constexpr double h = 1e-3;
-    const double g0 = caveResidual(k, y, z, lambda);
-    const Eigen::Vector3d grad = (caveResidual(k, y + h, z, lambda) - g0) * c.B +
-                                 (caveResidual(k, y, z + h, lambda) - g0) * c.N;
+    const Eigen::Vector2d g2 = caveGradient(k, y, z, lambda);
+    const Eigen::Vector3d grad = g2.x() * c.B + g2.y() * c.N;
     const double gn = grad.norm();
     hit.normal = gn > 1e-12 ? Eigen::Vector3d(-grad / gn)
                             : Eigen::Vector3d(-(y * c.B + z * c.N).normalized());

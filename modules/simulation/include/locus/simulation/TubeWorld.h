@@ -74,11 +74,13 @@ class TubeWorld final : public World
     bool tunnelSectionHit(const Cell& c, const LocalRay& r, double t0, double t1, double& tHit,
                           Eigen::Vector3d& normal, float& refl) const;
     double caveResidual(std::size_t k, double y, double z, double lambda) const;
+    /// Gradient of caveResidual across the section (d/dy, d/dz; lambda held).
+    Eigen::Vector2d caveGradient(std::size_t k, double y, double z, double lambda) const;
     /// Residual at p, moving k to the cell that contains it (positive past the caps).
     double caveResidualAt(const Eigen::Vector3d& p, std::size_t& k) const;
     bool castCave(const RayStart& from, const Eigen::Vector3d& dir, double maxRange,
                   RayHit& hit) const;
-    bool insideSection(const Cell& c, std::size_t k, const Eigen::Vector3d& p) const;
+    bool insideTunnelSection(const Cell& c, const Eigen::Vector3d& p) const;
     static bool rayFeature(const Feature& f, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                            double& t, Eigen::Vector3d& n);
 

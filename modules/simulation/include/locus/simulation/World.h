@@ -23,6 +23,7 @@ struct RayStart
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     std::size_t cell = 0;
     bool inFreeSpace = false;
+    double cached = 0;  ///< world-specific value at the point (cave: the surface residual)
 };
 
 /// The geometry is a chain of cells along a CentreLine (segments of a tube, boxes of a building);
