@@ -14,3 +14,14 @@ scan_to_map:
 map:
   window_half_size: 50.0
   recenter_distance: 25.0
+lidars:                 # the three VLP-16 of the NeBula Husky (labels of rawlog_tools/nebula/husky.yaml
+  expected: "lidar_top,lidar_front,lidar_rear"   # and locus-simulate --robot husky)
+  health_timeout: 1.0
+body_filter:            # the Husky box of the LOCUS 2.0 reference
+  enabled: true
+  min_x: -1.0
+  max_x: 0.6
+  min_y: -0.5
+  max_y: 0.5
+  min_z: -1.6
+  max_z: 1.8

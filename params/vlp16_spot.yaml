@@ -10,3 +10,11 @@ recovery:
 map:
   window_half_size: 40.0
   recenter_distance: 20.0
+body_filter:            # the Spot box of the LOCUS 2.0 reference
+  enabled: true
+  min_x: -0.8
+  max_x: 0.8
+  min_y: -0.3
+  max_y: 0.3
+  min_z: -0.6
+  max_z: 0.5
