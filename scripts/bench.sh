@@ -3,7 +3,8 @@
 # Debian libpcl-dev, libopen3d-dev, when the archive has them), builds the two benchmark programs
 # in build-bench/ (Release, -DLOCUS_BENCH_PEERS=ON; the library itself never links the peers) and
 # runs them on the shared real data, printing their tables (also saved in $OUT).
-#   scripts/bench.sh                 everything (~6-8 min on 2 loaded cores, build included)
+#   scripts/bench.sh                 everything: 3-5 min of benchmarks on 2 loaded cores (+ ~7 min
+#                                    for the first build of build-bench/)
 #   BENCH_REPS=15 BENCH_LOOPS=1 BENCH_THREADS=1,2 scripts/bench.sh
 # Data: $LOCUS_DATA_DIR (default ../shared/data). Timings on a shared machine are noisy: every
 # table carries the 1-minute load average, the registration table interleaves the methods, and the
