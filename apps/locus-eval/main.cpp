@@ -2,6 +2,7 @@
 //   locus-eval --gt GT.tum --est EST.tum [--align none|origin|se3|sim3] [--max-dt S]
 //              [--segments 1,5,10] [--json OUT.json] [--plot DIR]
 // Bad input prints one line "error: <file or option>: <problem>" on stderr and exits 1.
+#include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <locus/eval/Evaluate.h>
@@ -19,22 +20,6 @@
 
 namespace
 {
-/// TCLAP output that reports a command-line error as one "error: ..." line (usage stays on --help).
-class OneLineErrorOutput : public TCLAP::StdOutput
-{
-   public:
-    bool failed = false;
-    void failure(TCLAP::CmdLineInterface&, TCLAP::ArgException& e) override
-    {
-        failed = true;
-        std::string where = e.argId();
-        const std::string prefix = "Argument: ";
-        if (where.rfind(prefix, 0) == 0) where = where.substr(prefix.size());
-        std::cerr << "error: command line: " << e.error();
-        if (where != " ") std::cerr << " " << where;
-        std::cerr << "\n";
-    }
-};
 
 std::vector<double> parseLengths(const std::string& text)
 {
@@ -86,7 +71,7 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<std::string> plotArg(
         "", "plot", "also write PNG plots (trajectories top-down, APE over time) into DIR", false,
         "", "DIR", cmd);
-    OneLineErrorOutput out;
+    locus::OneLineErrorOutput out;
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;  // error, or --help / --version done
 
@@ -128,18 +113,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const locus::Error& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
-    catch (const std::exception& e)
-    {
-        std::cerr << "error: internal: " << e.what() << "\n";
-        return 1;
-    }
+    return locus::runApp(argc, argv, run);
 }

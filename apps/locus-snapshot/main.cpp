@@ -206,19 +206,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const locus::Error& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
-    catch (const std::exception& e)
-    {
-        std::string m = e.what();
-        std::cerr << "error: internal: " << m.substr(0, m.find('\n')) << "\n";
-        return 1;
-    }
+    return locus::runApp(argc, argv, run);
 }

@@ -106,20 +106,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const locus::Error& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-    }
-    catch (const std::exception& e)
-    {
-        std::string msg = e.what();
-        for (char& c : msg)
-            if (c == '\n') c = ' ';
-        std::cerr << "error: " << msg << "\n";
-    }
-    return 1;
+    return locus::runApp(argc, argv, run);
 }

@@ -1,6 +1,7 @@
 // pointclouds2rawlog: converts a folder of lidar scans into an MRPT rawlog of
 // mrpt::obs::CObservationPointCloud (one per scan), optionally writing the ground truth (KITTI
 // poses) as a TUM file with the same timestamps.
+#include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <locus/io/PointsMapConversion.h>
@@ -264,20 +265,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const locus::Error& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-    }
-    catch (const std::exception& e)
-    {
-        std::string msg = e.what();
-        for (char& c : msg)
-            if (c == '\n') c = ' ';
-        std::cerr << "error: " << msg << "\n";
-    }
-    return 1;
+    return locus::runApp(argc, argv, run);
 }
