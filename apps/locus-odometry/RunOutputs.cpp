@@ -1,6 +1,7 @@
 #include "RunOutputs.h"
 
 #include <locus/common/Error.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -42,8 +43,14 @@ void StatsCsvWriter::write(const ScanStats& s)
         s.s2mCost, s.s2mInlierRatio, s.conditionNumber, s.prior.c_str(), int(s.keyframe),
         int(s.recovered), s.hypotheses, int(s.s2sRejected), int(s.s2mRejected), int(s.skipped),
         reason.c_str(), s.mapPoints, s.lidars, int(s.deskewed), s.degenerateDirections, s.cpuMs);
+    const long good = std::ftell(f_);
     if (len < 0 || len >= int(sizeof(buf)) || std::fputs(buf, f_) < 0 || std::fflush(f_) != 0)
-        throw Error(path_ + ": write failed: " + std::strerror(errno));
+    {
+        const int err = errno;
+        // Disk full: cut the partial row so the CSV stays parseable up to the last scan.
+        if (good >= 0 && ftruncate(fileno(f_), good) == 0) std::fseek(f_, good, SEEK_SET);
+        throw Error(path_ + ": write failed: " + std::strerror(err));
+    }
 }
 
 void writePlyWithNormals(const std::string& path, const PointCloud& c)

@@ -165,6 +165,9 @@ int run(int argc, char** argv)
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (!gStop && clouds == 0)
+        throw locus::Error(rawlogArg.getValue() + ": no point-cloud observation in " +
+                           std::to_string(reader.observationsRead()) + " observations");
     const double cpu = cpuSeconds() - cpu0;
     if (!quiet) std::fprintf(stderr, "\n");
     if (gStop)

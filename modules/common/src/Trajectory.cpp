@@ -1,6 +1,7 @@
 #include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <mrpt/poses/CPose3D.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -88,8 +89,14 @@ TumWriter::~TumWriter()
 void TumWriter::write(const StampedPose& p)
 {
     const std::string l = tumLine(p) + "\n";
+    const long good = std::ftell(f_);
     if (std::fputs(l.c_str(), f_) < 0 || std::fflush(f_) != 0)
-        throw Error(path_ + ": write failed: " + std::strerror(errno));
+    {
+        const int err = errno;
+        // Disk full: cut the partial line so the file stays parseable up to the last pose.
+        if (good >= 0 && ftruncate(fileno(f_), good) == 0) std::fseek(f_, good, SEEK_SET);
+        throw Error(path_ + ": write failed: " + std::strerror(err));
+    }
 }
 
 Eigen::Isometry3d toIsometry(const mrpt::poses::CPose3D& p)

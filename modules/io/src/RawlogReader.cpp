@@ -15,6 +15,18 @@ std::string briefMrptMessage(const char* what)
 {
     std::string best, line;
     const std::string s(what ? what : "");
+    // MRPT exceptions: the "Message:" line says what went wrong (e.g. the unregistered class).
+    const auto msg = s.find("Message:");
+    if (msg != std::string::npos)
+    {
+        std::string m = s.substr(msg + 8, s.find('\n', msg) - msg - 8);
+        const auto p0 = m.find_first_not_of(" \t");
+        if (p0 != std::string::npos)
+        {
+            m = m.substr(p0);
+            return m.size() > 160 ? m.substr(0, 160) + "..." : m;
+        }
+    }
     std::size_t b = 0;
     while (b <= s.size())
     {

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 namespace locus
 {
@@ -88,9 +89,12 @@ bool LidarOdometry::process(const mrpt::obs::CObservation::Ptr& obs)
     std::lock_guard<std::mutex> lk(mtx_);
     callbackStart_ = Clock::now();
     callbackCpuStart_ = threadCpuMs();
-    const double stamp = mrpt::Clock::toDouble(obs->timestamp);
+    // INVALID_TIMESTAMP (0 = year 1601) would otherwise define the clock with a 400-year step.
+    const double stamp = obs->timestamp == INVALID_TIMESTAMP
+                             ? std::numeric_limits<double>::quiet_NaN()
+                             : mrpt::Clock::toDouble(obs->timestamp);
 
-    // Sensor priors (LOCUS 2.0 step 6).
+    // Sensor priors (LOCUS 2.0 step 6); a prior without a valid time is useless.
     if (const auto* imu = dynamic_cast<const mrpt::obs::CObservationIMU*>(obs.get()))
     {
         if (!imu->has(mrpt::obs::IMU_WX) || !imu->has(mrpt::obs::IMU_WY) ||
