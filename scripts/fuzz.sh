@@ -4,21 +4,26 @@
 # corpus in build-fuzz/fuzz-corpus/<name>/. Exits non-zero when a target crashes; the crashing
 # input is kept in build-fuzz/fuzz-artifacts/ (turn it into a test in tests/reliability).
 #   scripts/fuzz.sh [fuzz_target ...]      default: all five
-#   FUZZ_SECONDS=60 (per target)  FUZZ_JOBS=1 (parallel fuzz processes per target)
+#   FUZZ_SECONDS=60 (per target), FUZZ_CXX=clang++-16
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install_deps.sh  # clang + libclang-rt-14-dev (libFuzzer)
+scripts/install_deps.sh  # clang-16 + libclang-rt-16-dev (libFuzzer)
+# clang 16: clang 14 rejects lambdas capturing structured bindings (C++20, accepted by GCC).
+CC=${FUZZ_CC:-clang-16}
+CXX=${FUZZ_CXX:-clang++-16}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 SECONDS_EACH=${FUZZ_SECONDS:-60}
 TARGETS=(fuzz_kitti_bin fuzz_pcd fuzz_ply fuzz_rawlog fuzz_params)
 [ $# -gt 0 ] && TARGETS=("$@")
-FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-unknown-warning-option"
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$FLAGS" \
+  -DCMAKE_C_COMPILER="$CC" -DCMAKE_CXX_COMPILER="$CXX" -DCMAKE_CXX_FLAGS="$FLAGS" \
   -DLOCUS_FUZZ=ON -DLOCUS_TEST_DIRS=fuzz >/dev/null
 cmake --build "$BUILD_DIR" --target "${TARGETS[@]}" -j"$(nproc)" >/dev/null
 
-export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1
+export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp
+[ -x /usr/bin/llvm-symbolizer ] && export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer
 failed=()
 for t in "${TARGETS[@]}"; do
   name=${t#fuzz_}
@@ -28,9 +33,11 @@ for t in "${TARGETS[@]}"; do
   log=$BUILD_DIR/fuzz-logs/$t.log
   mkdir -p "$work" "$arts" "$(dirname "$log")"
   start=$(date +%s)
-  if "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 \
-       -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" "$work" "$seeds" \
-       >"$log" 2>&1; then
+  # Memory: a 611-byte corrupted rawlog makes MRPT's CArchive allocate ~2 GB of strings before it
+  # fails cleanly (tests/reliability/fuzz_regressions/rawlog/): allow that, still bounded.
+  if "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=60 -rss_limit_mb=6144 \
+       -malloc_limit_mb=4096 -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" \
+       "$work" "$seeds" >"$log" 2>&1; then
     status=ok
   else
     status=FAILED

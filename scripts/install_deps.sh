@@ -7,7 +7,7 @@ PKGS=(build-essential cmake git pkg-config libmrpt-dev mrpt-apps libceres-dev li
       librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
       libtf2-msgs-dev libstd-msgs-dev python3-rosbag python3-sensor-msgs python3-nav-msgs
       python3-geometry-msgs python3-tf2-msgs python3-std-msgs
-      clang libclang-rt-14-dev)
+      clang-16 libclang-rt-16-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

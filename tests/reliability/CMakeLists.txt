@@ -1,6 +1,7 @@
 # Reliability: bad files, bad params, bad scans inside a good run, interrupted runs, disk full.
 locus_add_test(NAME test_reliability
   SOURCES test_bad_files.cpp test_bad_params.cpp test_bad_scans.cpp test_interruption.cpp
+          test_fuzz_regressions.cpp
   DEPENDS locus::odometry locus::io)
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/tests/registration)
 add_dependencies(test_reliability locus-odometry)
