@@ -1,6 +1,7 @@
 #pragma once
 // Locating the shared real data (../shared/data) from tests.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -31,10 +32,12 @@ inline std::string binPath(const std::string& exe)
 {
     return std::string(LOCUS_BIN_DIR) + "/" + exe;
 }
-/// A fresh empty scratch directory for one test.
+/// A fresh empty scratch directory for one test. The process id is part of the name: ctest -j runs
+/// every test in its own process, and two tests using the same name must not share files.
 inline std::string scratchDir(const std::string& name)
 {
-    const auto p = std::filesystem::temp_directory_path() / ("locus_test_" + name);
+    const auto p = std::filesystem::temp_directory_path() /
+                   ("locus_test_" + name + "_" + std::to_string(::getpid()));
     std::filesystem::remove_all(p);
     std::filesystem::create_directories(p);
     return p.string();
