@@ -25,9 +25,11 @@ void CloudMerger::updateHealth(double now)
 
 bool CloudMerger::cycleComplete() const
 {
-    for (const auto& [label, alive] : alive_)
+    for (const auto& entry : alive_)
     {
-        if (!alive) continue;
+        if (!entry.second) continue;
+        const std::string& label =
+            entry.first;  // (a structured binding cannot be captured in C++17)
         const bool present = std::any_of(pending_.begin(), pending_.end(),
                                          [&](const Part& p) { return p.label == label; });
         if (!present) return false;
