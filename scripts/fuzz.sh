@@ -63,6 +63,7 @@ for t in "${TARGETS[@]}"; do
 done
 if [ ${#failed[@]} -gt 0 ]; then
   echo "[fuzz] crashes in: ${failed[*]} (inputs in $BUILD_DIR/fuzz-artifacts/, logs in $BUILD_DIR/fuzz-logs/)"
+  echo "fuzz: $((${#TARGETS[@]} - ${#failed[@]})) passed, ${#failed[@]} failed"
   exit 1
 fi
-echo "[fuzz] ${#TARGETS[@]} passed, 0 failed"
+echo "fuzz: ${#TARGETS[@]} passed, 0 failed"
