@@ -11,7 +11,7 @@ scripts/install_deps.sh
 if [ "${1:-}" = "--sanitize" ]; then
   BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo scripts/build.sh -DLOCUS_WERROR=ON -DLOCUS_SANITIZE=ON
   export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
-  export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp  # third-party leaks only
+  export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp:print_suppressions=0  # third-party leaks only
   ctest --test-dir build-asan --output-on-failure -j2
 elif [ "${1:-}" = "--tsan" ]; then
   cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCUS_WERROR=ON \
