@@ -1,3 +1,4 @@
+#include <locus/common/KdTree.h>
 #include <locus/maps/MapSnapshot.h>
 
 #include <algorithm>
@@ -66,10 +67,12 @@ MapSnapshot::~MapSnapshot() = default;
 bool MapSnapshot::nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const
 {
     if (cloud_.empty()) return false;
-    nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-    rs.init(&idx, &dist2);
+    NearestWithinResultSet rs(maxDist2);
     index_->findNeighbors(rs, q, nanoflann::SearchParams());
-    return rs.size() == 1 && dist2 <= maxDist2;
+    if (!rs.found()) return false;
+    idx = rs.index();
+    dist2 = rs.dist2();
+    return true;
 }
 
 std::size_t MapSnapshot::knn(const float* q, std::size_t k, std::vector<MapNeighbor>& out) const

@@ -4,7 +4,7 @@
 #include <locus/registration/Registration.h>
 #include <locus/registration/Se3Manifold.h>
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
@@ -75,17 +75,18 @@ double robustWeight(RobustLoss loss, double e2, double c)
 }
 
 /// One correspondence, frozen during an outer iteration: source point a (source frame), target
-/// point b and the whitening W with W^T W = M = (C_b + R C_a R^T)^-1 (times the robust weight).
+/// point b and the information M = (C_b + R C_a R^T)^-1 (times the robust weight); point-to-plane:
+/// M = n n^T. The cost of the match is r^T M r with r = b - R a - t.
 struct Match
 {
     Eigen::Vector3d a, b;
-    Eigen::Matrix3d W;
+    Eigen::Matrix3d M;
 };
 
 using Mat13 = Eigen::Matrix<double, 13, 13>;
 
-/// With correspondences frozen, the GICP cost sum_i |W_i (b_i - R a_i - t)|^2 is an exact quadratic
-/// form theta^T Q theta in theta = [vec(R); t; 1] (13 numbers): with M_i = W_i^T W_i,
+/// With correspondences frozen, the GICP cost sum_i r_i^T M_i r_i, r_i = b_i - R a_i - t (Segal et
+/// al. 2009, eq. 2) is an exact quadratic form theta^T Q theta in theta = [vec(R); t; 1] (13 numbers):
 ///   Q_RR = sum (a a^T) (x) M,  Q_Rt = sum a (x) M,  Q_R1 = -sum a (x) M b,
 ///   Q_tt = sum M,  Q_t1 = -sum M b,  Q_11 = sum b^T M b.
 /// Accumulating Q is O(n) once per outer iteration; Ceres then minimises |U theta(q, t)|^2 with
@@ -108,7 +109,7 @@ void accumulateQuadraticForm(const std::vector<Match>& matches, ThreadPool& pool
                              for (std::size_t i = c * kChunk; i < e; i++)
                              {
                                  const Match& m = matches[i];
-                                 const Eigen::Matrix3d M = m.W.transpose() * m.W;
+                                 const Eigen::Matrix3d& M = m.M;
                                  const Eigen::Vector3d Mb = M * m.b;
                                  const Eigen::Vector3d& a = m.a;
                                  for (int j = 0; j < 3; j++)
@@ -242,7 +243,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
                     if (p.residual == ResidualType::PointToPlane)
                     {
                         const Eigen::Vector3d nb = target.normal(idx);
-                        m.W = nb * nb.transpose();
+                        m.M = nb * nb.transpose();
                     }
                     else
                     {
@@ -258,15 +259,15 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
                             const Eigen::Matrix3d* cb = target.covariance(idx);
                             Cb = cb ? *cb : covarianceFromNormal(target.normal(idx), eps);
                         }
+                        // S is symmetric positive definite (eps > 0): closed-form 3x3 inverse.
                         const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
-                        // M = S^-1 = L L^T  ->  W = L^T gives |W r|^2 = r^T M r.
-                        Eigen::LLT<Eigen::Matrix3d> llt(S.inverse());
-                        m.W = llt.matrixL().transpose();
+                        m.M = S.inverse();
                     }
                     if (p.robustLoss != RobustLoss::None)
                     {
-                        const double e2 = (m.W * (m.b - pa)).squaredNorm();
-                        m.W *= std::sqrt(robustWeight(p.robustLoss, e2, p.robustScale));
+                        const Eigen::Vector3d r = m.b - pa;
+                        const double e2 = r.dot(m.M * r);
+                        m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
                     }
                     corr[i] = static_cast<std::int32_t>(idx);
                 }
@@ -343,8 +344,10 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
         return res;
     }
 
-    // Final correspondences at the solution: cost, Hessian, degeneracy and covariance.
-    if (!associate(T))
+    // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
+    // was below transformation_epsilon, so the correspondences of the last iteration (found one
+    // step earlier) are kept instead of searching again; otherwise associate at the final pose.
+    if (!res.converged && !associate(T))
     {
         res.valid = false;
         res.elapsedMs =
@@ -362,20 +365,23 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
             const Eigen::Vector3d nb = target.normal(static_cast<std::uint32_t>(corr[i]));
             scatter.noalias() += nb * nb.transpose();
         }
-    double sumE2 = 0;
+    double sumE2 = 0, sumDist = 0;
     for (const Match& m : matches)
     {
         const Eigen::Vector3d Ra = R * m.a;
-        const Eigen::Vector3d r = m.W * (m.b - Ra - tt);
-        sumE2 += r.squaredNorm();
+        const Eigen::Vector3d r = m.b - Ra - tt;
+        const Eigen::Vector3d Mr = m.M * r;
+        sumE2 += r.dot(Mr);
+        sumDist += r.norm();
         // Tangent Jacobian of r w.r.t. the manifold perturbation [rho, phi] (t + rho, Exp(phi) R):
-        // [-W, W [Ra]x].
-        Eigen::Matrix<double, 3, 6> Jt;
-        Jt.leftCols<3>() = -m.W;
-        Jt.rightCols<3>() = m.W * skew(Ra);
-        H.noalias() += Jt.transpose() * Jt;
+        // J = [-I, [Ra]x], H += J^T M J.
+        Eigen::Matrix<double, 3, 6> J;
+        J.leftCols<3>() = -Eigen::Matrix3d::Identity();
+        J.rightCols<3>() = skew(Ra);
+        H.noalias() += J.transpose() * (m.M * J);
     }
     const std::size_t m = matches.size();
+    res.meanDistance = sumDist / double(m);
     res.finalCost = sumE2 / m;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esN(scatter / double(m));
     res.normalScatterEigenvalues = esN.eigenvalues();

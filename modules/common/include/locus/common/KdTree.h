@@ -1,7 +1,9 @@
 #pragma once
 #include <locus/common/PointCloud.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <nanoflann.hpp>
 #include <utility>
@@ -9,19 +11,56 @@
 
 namespace locus
 {
+/// nanoflann result set for the single nearest neighbour within a squared distance: the bound
+/// prunes the search from the first node on (nanoflann's KNNResultSet(1) starts unbounded and only
+/// tightens after its first hit), so queries far from every point end early. Same answer as a
+/// 1-NN search followed by the distance check (ties: the first point found, as KNNResultSet).
+class NearestWithinResultSet
+{
+   public:
+    using DistanceType = float;
+    using IndexType = std::uint32_t;
+    /// Points at squared distance <= maxDist2 are accepted.
+    explicit NearestWithinResultSet(float maxDist2)
+        : bound_(std::nextafter(maxDist2, std::numeric_limits<float>::infinity()))
+    {
+    }
+    std::size_t size() const { return found_ ? 1 : 0; }
+    bool full() const { return true; }
+    float worstDist() const { return bound_; }
+    bool addPoint(float d2, std::uint32_t i)
+    {
+        if (d2 < bound_)
+        {
+            bound_ = d2;
+            idx_ = i;
+            found_ = true;
+        }
+        return true;
+    }
+    bool found() const { return found_; }
+    std::uint32_t index() const { return idx_; }
+    float dist2() const { return bound_; }
+
+   private:
+    float bound_;
+    std::uint32_t idx_ = 0;
+    bool found_ = false;
+};
+
 /// nanoflann (1.4 API) k-d tree over the x/y/z arrays of a PointCloud. The cloud must outlive the
 /// tree and must not change size without rebuild(). Queries are const and thread-safe.
 class KdTree
 {
    public:
     KdTree() = default;
-    explicit KdTree(const PointCloud* cloud, std::size_t leafMaxSize = 10)
+    explicit KdTree(const PointCloud* cloud, std::size_t leafMaxSize = 20)
     {
         build(cloud, leafMaxSize);
     }
 
     /// (Re)builds the index over `cloud` (O(N log N)).
-    void build(const PointCloud* cloud, std::size_t leafMaxSize = 10)
+    void build(const PointCloud* cloud, std::size_t leafMaxSize = 20)
     {
         adaptor_.cloud = cloud;
         index_ = std::make_unique<Index>(3, adaptor_,
@@ -43,8 +82,13 @@ class KdTree
     /// Nearest neighbour within sqrt(maxDist2); returns false if none.
     bool nearest(const float* query, float maxDist2, std::uint32_t& idx, float& dist2) const
     {
-        if (knn(query, 1, &idx, &dist2) != 1) return false;
-        return dist2 <= maxDist2;
+        if (!valid()) return false;
+        NearestWithinResultSet rs(maxDist2);
+        index_->findNeighbors(rs, query, nanoflann::SearchParams());
+        if (!rs.found()) return false;
+        idx = rs.index();
+        dist2 = rs.dist2();
+        return true;
     }
 
     /// All points within `radius` (sorted by distance), as (index, squared distance) pairs.
