@@ -6,6 +6,7 @@ locus_add_test(NAME test_reliability
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/tests/registration)
 add_dependencies(test_reliability locus-odometry)
 
-# Soak replay (not a test: scripts/soak.sh runs it for a given duration).
-add_executable(locus-soak soak_replay.cpp)
-target_link_libraries(locus-soak PRIVATE locus::odometry locus::io mrpt::tclap locus_warnings)
+# Soak run (not a test: scripts/soak.sh runs it): synthetic data in process or replayed scans.
+add_executable(locus-soak soak.cpp)
+target_link_libraries(locus-soak PRIVATE locus::odometry locus::io locus::simulation mrpt::tclap
+  locus_warnings)
