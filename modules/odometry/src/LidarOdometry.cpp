@@ -181,9 +181,6 @@ bool LidarOdometry::processMergedLocked(MergedScan& m, std::size_t rawPoints)
     if (havePrev_ && !(m.stamp > prevStamp_))
         return skipLocked(m.stamp, "timestamp not after the previous scan");
     // Motion-distortion correction: each point back to the body frame at the scan stamp, with the
-    // IMU rotation when fresh, else the constant-velocity twist (translation always from the
-    // model).
-    // Motion-distortion correction: each point back to the body frame at the scan stamp, with the
     // motion PREDICTED for this sweep (odometry > IMU rotation > constant velocity, the same prior
     // the registration starts from). Deskewing with the lidar's own last estimate instead feeds
     // pose errors back through the velocity (an error e becomes e/dt of velocity) and oscillates.

@@ -136,7 +136,6 @@ std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf,
     out.clear();
     if (b.finite == 0) return 0;
     const double inv = 1.0 / leaf;
-    const std::size_t n = in.size();
 
     // Cell index ranges; floor(v * inv) is monotonic in v, so every finite point falls inside.
     std::int64_t c0[3], dims[3];
@@ -148,31 +147,13 @@ std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf,
         cells *= double(dims[a]);
     }
 
+    if (cells < 4.0e18)
+        return accumulateHashed(in, inv, c0, std::uint64_t(dims[0]), std::uint64_t(dims[1]), out);
+
+    // Fallback: extents too large for a 62-bit linear key.
     keys_.resize(b.finite);
     idx_.resize(b.finite);
-    if (cells < 4.0e18)
-    {
-        // Fast path: linear key = cx + nx * (cy + ny * cz) < 2^62, radix-sorted.
-        const std::uint64_t nx = std::uint64_t(dims[0]), ny = std::uint64_t(dims[1]);
-        std::size_t m = 0;
-        for (std::size_t i = 0; i < n; i++)
-        {
-            const float px = in.x[i], py = in.y[i], pz = in.z[i];
-            if (!finite3(px, py, pz)) continue;
-            const std::uint64_t cx = std::uint64_t(cellOf(px, inv) - c0[0]);
-            const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
-            const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
-            keys_[m] = cx + nx * (cy + ny * cz);
-            idx_[m] = std::uint32_t(i);
-            m++;
-        }
-        sortKeys(nx * ny * std::uint64_t(dims[2]) - 1);
-    }
-    else
-    {
-        sortCellsFallback(in, leaf);
-    }
-
+    sortCellsFallback(in, leaf);
     // Accumulate runs of equal keys into centroids (double sums, deterministic order).
     const bool withI = in.hasIntensity(), withT = in.hasTime();
     const std::size_t m = keys_.size();
@@ -199,42 +180,105 @@ std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf,
     return out.size();
 }
 
-void AdaptiveVoxelFilter::sortKeys(std::uint64_t maxKey)
+namespace
 {
-    // LSD radix sort of (key, index) pairs, 8 bits per pass, only over the bytes that vary.
-    const std::size_t m = keys_.size();
-    int nbytes = 0;
-    while (nbytes < 8 && (maxKey >> (8 * nbytes)) != 0) nbytes++;
-    if (nbytes == 0 || m < 2) return;
-    std::array<std::array<std::uint32_t, 256>, 8> hist{};
-    for (std::size_t i = 0; i < m; i++)
+constexpr std::uint32_t kEmptySlot = 0xFFFFFFFFu;
+/// Fibonacci hashing of a linear voxel key into a table of 2^bits slots.
+inline std::size_t slotOf(std::uint64_t key, int shift)
+{
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> shift);
+}
+int log2Of(std::size_t pow2)
+{
+    int b = 0;
+    while ((std::size_t(1) << b) < pow2) b++;
+    return b;
+}
+}  // namespace
+
+void AdaptiveVoxelFilter::growTable()
+{
+    const std::size_t cap = std::max<std::size_t>(table_.size() * 2, 4096);
+    table_.assign(cap, kEmptySlot);
+    const int shift = 64 - log2Of(cap);
+    const std::size_t mask = cap - 1;
+    for (std::uint32_t v = 0; v < sums_.size(); v++)
     {
-        const std::uint64_t k = keys_[i];
-        for (int byte = 0; byte < nbytes; byte++) hist[byte][(k >> (8 * byte)) & 0xFF]++;
+        std::size_t h = slotOf(sums_[v].key, shift);
+        while (table_[h] != kEmptySlot) h = (h + 1) & mask;
+        table_[h] = v;
     }
-    keysTmp_.resize(m);
-    idxTmp_.resize(m);
-    for (int byte = 0; byte < nbytes; byte++)
+}
+
+std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double inv,
+                                                  const std::int64_t c0[3], std::uint64_t nx,
+                                                  std::uint64_t ny, PointCloud& out)
+{
+    // One pass over the points: linear key = cx + nx * (cy + ny * cz) < 2^62, looked up in an
+    // open-addressing table whose voxel sums are added in input order. The voxels are then
+    // emitted in key order (z, y, x), so the output does not depend on the table size.
+    sums_.clear();
+    if (table_.empty())
+        growTable();
+    else
+        std::fill(table_.begin(), table_.end(), kEmptySlot);
+    int shift = 64 - log2Of(table_.size());
+    std::size_t mask = table_.size() - 1;
+    const bool withI = in.hasIntensity(), withT = in.hasTime();
+    const std::size_t n = in.size();
+    for (std::size_t i = 0; i < n; i++)
     {
-        auto& h = hist[byte];
-        if (*std::max_element(h.begin(), h.end()) == m) continue;  // all equal: nothing to do
-        std::uint32_t offset = 0;
-        for (auto& c : h)
+        const float px = in.x[i], py = in.y[i], pz = in.z[i];
+        if (!finite3(px, py, pz)) continue;
+        const std::uint64_t cx = std::uint64_t(cellOf(px, inv) - c0[0]);
+        const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
+        const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
+        const std::uint64_t key = cx + nx * (cy + ny * cz);
+        std::size_t h = slotOf(key, shift);
+        std::uint32_t v;
+        while (true)
         {
-            const std::uint32_t cnt = c;
-            c = offset;
-            offset += cnt;
+            v = table_[h];
+            if (v == kEmptySlot)
+            {
+                v = std::uint32_t(sums_.size());
+                sums_.push_back({key, 0, 0, 0, 0, 0, 0});
+                table_[h] = v;
+                if (2 * sums_.size() > table_.size())  // keep the load factor <= 1/2
+                {
+                    growTable();
+                    shift = 64 - log2Of(table_.size());
+                    mask = table_.size() - 1;
+                }
+                break;
+            }
+            if (sums_[v].key == key) break;
+            h = (h + 1) & mask;
         }
-        const int shift = 8 * byte;
-        for (std::size_t i = 0; i < m; i++)
-        {
-            const std::uint32_t pos = h[(keys_[i] >> shift) & 0xFF]++;
-            keysTmp_[pos] = keys_[i];
-            idxTmp_[pos] = idx_[i];
-        }
-        keys_.swap(keysTmp_);
-        idx_.swap(idxTmp_);
+        VoxelSum& s = sums_[v];
+        s.x += px;
+        s.y += py;
+        s.z += pz;
+        if (withI) s.intensity += in.intensity[i];
+        if (withT) s.time += in.time[i];
+        s.count++;
     }
+    order_.resize(sums_.size());
+    for (std::uint32_t v = 0; v < order_.size(); v++) order_[v] = v;
+    std::sort(order_.begin(), order_.end(),
+              [&](std::uint32_t a, std::uint32_t b) { return sums_[a].key < sums_[b].key; });
+    out.reserve(sums_.size());
+    if (withI) out.intensity.reserve(sums_.size());
+    if (withT) out.time.reserve(sums_.size());
+    for (const std::uint32_t v : order_)
+    {
+        const VoxelSum& s = sums_[v];
+        const double w = 1.0 / double(s.count);
+        out.push_back(float(s.x * w), float(s.y * w), float(s.z * w));
+        if (withI) out.intensity.push_back(float(s.intensity * w));
+        if (withT) out.time.push_back(float(s.time * w));
+    }
+    return out.size();
 }
 
 void AdaptiveVoxelFilter::sortCellsFallback(const PointCloud& in, double leaf)

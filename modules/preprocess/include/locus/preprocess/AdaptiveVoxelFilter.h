@@ -79,16 +79,28 @@ class AdaptiveVoxelFilter
     std::size_t voxelizeInto(const PointCloud& in, double leaf, const Bounds& b, PointCloud& out);
     std::size_t voxelizeChecked(const PointCloud& in, double leaf, const Bounds& b,
                                 PointCloud& out);
-    void sortKeys(std::uint64_t maxKey);
+    std::size_t accumulateHashed(const PointCloud& in, double inv, const std::int64_t c0[3],
+                                 std::uint64_t nx, std::uint64_t ny, PointCloud& out);
+    void growTable();
     void sortCellsFallback(const PointCloud& in, double leaf);
 
     AdaptiveVoxelFilterParams params_;
     double leaf_ = 0, nextLeaf_ = 0;
     int passes_ = 0;
 
-    // Reused buffers.
-    std::vector<std::uint64_t> keys_, keysTmp_;
-    std::vector<std::uint32_t> idx_, idxTmp_;
+    // Reused buffers. Fast path: open-addressing table (linear key -> voxel slot) and per-voxel
+    // sums in first-seen order; fallback: sorted cells with run numbers as keys.
+    struct VoxelSum
+    {
+        std::uint64_t key;
+        double x, y, z, intensity, time;
+        std::uint32_t count;
+    };
+    std::vector<std::uint32_t> table_;
+    std::vector<VoxelSum> sums_;
+    std::vector<std::uint32_t> order_;
+    std::vector<std::uint64_t> keys_;
+    std::vector<std::uint32_t> idx_;
     struct Cell
     {
         std::int64_t cz, cy, cx;
