@@ -149,19 +149,24 @@ TEST(ReliabilityParams, EmptyFileMeansDefaultsOrANamedError)
 
 TEST(ReliabilityParams, DuplicateKeysAreNotSilentlyResolved)
 {
-    // "threads: 1 / threads: 8" is a typo-level mistake; it must be an error, not a guess.
-    try
-    {
-        const auto p = locus::parseOdometryParams("threads: 1\nthreads: 8\n", "dup.yaml");
-        GTEST_SKIP() << "BUG: modules/common/src/YamlParams.cpp: a duplicated key ('threads: 1' "
-                        "then 'threads: 8') is accepted silently (threads = "
-                     << p.threads << "); it should be 'dup.yaml: key 'threads': duplicated key'";
-    }
-    catch (const locus::Error& e)
-    {
-        EXPECT_EQ(std::string(e.what()).rfind("dup.yaml", 0), 0u) << e.what();
-        EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
-    }
+    // "threads: 1 / threads: 8" is a typo-level mistake; it must be an error, not a guess (MRPT's
+    // parser keeps one of them: the text is checked before it, modules/common YamlDuplicateKeys).
+    expectAll({
+        {"threads: 1\nthreads: 8\n", "threads", "duplicated key (line 1 and again line 2)"},
+        {"preprocess:\n  voxel:\n    n_desired: 500\n    gain: 0.5\n    n_desired: 3000\n",
+         "preprocess.voxel.n_desired", "duplicated key (line 3 and again line 5)"},
+        {"scan_to_map: {max_iterations: 5, max_iterations: 6}\n", "scan_to_map.max_iterations",
+         "duplicated key (line 1 and again line 1)"},
+    });
+    EXPECT_EQ(errorOf("threads: 1\nthreads: 8\n"),
+              "bad.yaml: key 'threads': duplicated key (line 1 and again line 2)");
+    // Not duplicates: the same key in two sections, and in a comment.
+    const auto p = locus::parseOdometryParams(
+        "scan_to_scan:\n  max_iterations: 7\nscan_to_map:\n  max_iterations: 9  # "
+        "max_iterations: 1\n",
+        "ok.yaml");
+    EXPECT_EQ(p.scanToScan.registration.maxIterations, 7);
+    EXPECT_EQ(p.scanToMap.registration.maxIterations, 9);
 }
 
 TEST(ReliabilityParams, AppRejectsBadParamsBeforeWritingAnything)

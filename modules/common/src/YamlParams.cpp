@@ -24,6 +24,8 @@ std::string trim(const std::string& s)
 
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin)
 {
+    // MRPT merges duplicated keys silently: catch them on the text first.
+    checkYamlDuplicateKeys(text, origin);
     // MRPT 2.5.8 workaround: yaml::FromText() does not report libfyaml syntax errors (it prints
     // them on stderr and returns a partial tree). We capture stderr during the parse and turn any
     // libfyaml "error:" line into a locus::Error naming the file.

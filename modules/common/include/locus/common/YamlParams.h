@@ -11,8 +11,14 @@ namespace locus
 /// malformed. (Works around MRPT 2.5.8's yaml::FromFile, which only prints libfyaml errors and
 /// returns a partial tree: see YamlParams.cpp.)
 mrpt::containers::yaml loadYamlFile(const std::string& path);
-/// Same for YAML text; `origin` names the source in error messages.
+/// Same for YAML text; `origin` names the source in error messages. Both reject duplicated keys
+/// first (checkYamlDuplicateKeys).
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin);
+/// Throws locus::Error "<origin>: key 'a.b.c': duplicated key (line N and again line M)" when a
+/// block or flow mapping of the YAML text holds the same key twice. (MRPT 2.5.8's parser keeps one
+/// of them silently.) The same key under different parents or in different sequence items is fine;
+/// comments, quoted and block scalars are not looked into. Syntax errors are not reported here.
+void checkYamlDuplicateKeys(const std::string& text, const std::string& origin);
 
 /// Validating reader over one YAML map: typed getters with defaults and allowed ranges, and
 /// finish() rejects keys that were never asked for. Every error names "<origin>: <path.to.key>" and
