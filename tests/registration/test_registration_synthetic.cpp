@@ -121,6 +121,56 @@ TEST(Registration, TunnelIsReportedDegenerate)
     EXPECT_GT(std::abs(r.weakestTranslationDirection.x()), 0.99);
 }
 
+TEST(Registration, MotionPriorHoldsOnlyTheWeakDirection)
+{
+    // Featureless corridor along x: the lidar fixes y, z and the rotation, not x. A motion prior
+    // that is wrong by 0.1 m along x and 0.03 m along y must give x from the prior and y from the
+    // geometry.
+    std::mt19937 rng(3);
+    locus::PointCloud c;
+    locus::test::sampleBox(c, {-200, -2, -1.5f}, {200, 2, 2.5f}, 4000, true, rng);
+    locus::PointCloud tunnel;
+    for (std::size_t i = 0; i < c.size(); i++)
+        if (std::abs(c.x[i]) < 15)
+        {
+            tunnel.push_back(c.x[i], c.y[i], c.z[i]);
+            tunnel.nx.push_back(c.nx[i]);
+            tunnel.ny.push_back(c.ny[i]);
+            tunnel.nz.push_back(c.nz[i]);
+        }
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.3, 0.05, 0.0);
+    locus::PointCloud source;
+    const Eigen::Isometry3d Ti = T.inverse();
+    locus::transformCloud(tunnel, Ti.linear(), Ti.translation(), source);
+    locus::CloudTarget target(tunnel);
+
+    Eigen::Isometry3d prior = T;
+    prior.translation() += Eigen::Vector3d(0.1, 0.03, 0.0);
+    RegistrationParams p;
+    p.hasPrior = true;
+    p.prior = prior;
+    p.priorSigmaTranslation = 0.01;
+    p.priorSigmaRotation = 0.005;
+    Registration reg(1);
+    const auto r = reg.align(source, target, prior, p);
+    ASSERT_TRUE(r.valid);
+    EXPECT_NEAR(r.T.translation().x(), prior.translation().x(), 0.02);  // weak: the prior's
+    EXPECT_NEAR(r.T.translation().y(), T.translation().y(), 0.003);     // strong: the lidar's
+    EXPECT_NEAR(r.T.translation().z(), T.translation().z(), 0.003);
+    EXPECT_LT(rotErrDeg(r.T, T), 0.05);
+    // The posterior covariance along x is about the prior's variance, far below it along y.
+    EXPECT_NEAR(std::sqrt(r.covariance(0, 0)), 0.01, 0.004);
+    EXPECT_LT(r.covariance(1, 1), 0.1 * r.covariance(0, 0));
+
+    // A prior that is very loose changes nothing in the constrained directions.
+    p.priorSigmaTranslation = 1e3;
+    p.priorSigmaRotation = 1e3;
+    const auto loose = reg.align(source, target, prior, p);
+    EXPECT_NEAR(loose.T.translation().y(), T.translation().y(), 0.003);
+}
+
 TEST(Registration, TooFewCorrespondencesIsInvalidAndKeepsGuess)
 {
     Scene s;

@@ -310,10 +310,25 @@ RegistrationParams LidarOdometry::gated(const StageParams& s) const
     return r;
 }
 
-RegistrationResult LidarOdometry::scanToMap(const Eigen::Isometry3d& guess)
+RegistrationParams LidarOdometry::withPrior(const StageParams& s,
+                                            const Eigen::Isometry3d* prior) const
+{
+    RegistrationParams r = gated(s);
+    if (prior && s.priorSigmaTranslation > 0 && s.priorSigmaRotation > 0)
+    {
+        r.hasPrior = true;
+        r.prior = *prior;
+        r.priorSigmaTranslation = s.priorSigmaTranslation;
+        r.priorSigmaRotation = s.priorSigmaRotation;
+    }
+    return r;
+}
+
+RegistrationResult LidarOdometry::scanToMap(const Eigen::Isometry3d& guess,
+                                            const Eigen::Isometry3d* prior)
 {
     const bool classic = params_.scanToMap.registration.residual == ResidualType::ClassicGicp;
-    return registration_.align(scan_, *mapTarget_, guess, gated(params_.scanToMap),
+    return registration_.align(scan_, *mapTarget_, guess, withPrior(params_.scanToMap, prior),
                                classic ? &scanCovs_ : nullptr);
 }
 
@@ -424,9 +439,10 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         if (params_.scanToScan.enabled)
         {
             const auto ts = Clock::now();
-            const auto r =
-                registration_.align(scan_, prevTarget_, predicted, gated(params_.scanToScan),
-                                    classic ? &scanCovs_ : nullptr);
+            const bool odom = src == PriorSource::Odometry;
+            const auto r = registration_.align(scan_, prevTarget_, predicted,
+                                               withPrior(params_.scanToScan, odom ? &predicted : nullptr),
+                                               classic ? &scanCovs_ : nullptr);
             st.msScanToScan = msSince(ts);
             st.s2sIterations = r.iterations;
             st.s2sCost = r.finalCost;
@@ -444,7 +460,9 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
             mapTarget_ = map_->target();
             if (params_.scanToMap.registration.residual == ResidualType::ClassicGicp)
                 mapTarget_ = classicMapTarget(mapTarget_);
-            RegistrationResult r = scanToMap(newPose);
+            const Eigen::Isometry3d priorPose = prevPose * predicted;
+            RegistrationResult r =
+                scanToMap(newPose, src == PriorSource::Odometry ? &priorPose : nullptr);
             if (params_.recovery.enabled && looksWrong(r))
             {
                 const double firstInliers = r.valid ? r.inlierRatio : 0.0;

@@ -73,6 +73,9 @@ void readRegistration(YamlSection s, StageParams& st)
     st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);
     st.maxRotation = s.getDouble("max_rotation", st.maxRotation, 1e-3, M_PI);
     st.gateLeafFactor = s.getDouble("gate_leaf_factor", st.gateLeafFactor, 0.0, 10.0);
+    st.priorSigmaTranslation =
+        s.getDouble("prior_sigma_translation", st.priorSigmaTranslation, 0.0, 100.0);
+    st.priorSigmaRotation = s.getDouble("prior_sigma_rotation", st.priorSigmaRotation, 0.0, M_PI);
     s.finish();
 }
 }  // namespace

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 namespace locus
 {
@@ -170,6 +171,34 @@ class QuadraticGicpCost final : public ceres::SizedCostFunction<13, 7>
     }
 };
 
+/// Soft motion prior over the pose [t, q] (6 residuals, automatic differentiation):
+/// r = [(t - t_p) / sigma_t; 2 vec(q_p^-1 q) / sigma_r], the rotation part being the rotation
+/// vector of q_p^-1 q to first order (sign chosen so that its scalar part is >= 0).
+struct MotionPriorResidual
+{
+    Eigen::Vector3d tp;
+    Eigen::Quaterniond qp;
+    double invSigmaT, invSigmaR;
+
+    template <class T>
+    bool operator()(const T* x, T* r) const
+    {
+        for (int k = 0; k < 3; k++) r[k] = (x[k] - T(tp[k])) * T(invSigmaT);
+        // q_d = conj(q_p) * q, Hamilton product; x = [t, qx qy qz qw]
+        const T px = T(-qp.x()), py = T(-qp.y()), pz = T(-qp.z()), pw = T(qp.w());
+        const T qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+        T dw = pw * qw - px * qx - py * qy - pz * qz;
+        T dx = pw * qx + px * qw + py * qz - pz * qy;
+        T dy = pw * qy - px * qz + py * qw + pz * qx;
+        T dz = pw * qz + px * qy - py * qx + pz * qw;
+        const T s = dw < T(0) ? T(-2.0 * invSigmaR) : T(2.0 * invSigmaR);
+        r[3] = s * dx;
+        r[4] = s * dy;
+        r[5] = s * dz;
+        return true;
+    }
+};
+
 double rotationAngle(const Eigen::Matrix3d& R)
 {
     return Eigen::AngleAxisd(R).angle();
@@ -294,6 +323,16 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     opts.minimizer_progress_to_stdout = false;
     opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
 
+    const bool withPrior =
+        p.hasPrior && p.priorSigmaTranslation > 0 && p.priorSigmaRotation > 0;
+    std::unique_ptr<ceres::CostFunction> priorCost;
+    if (withPrior)
+    {
+        auto* f = new MotionPriorResidual{p.prior.translation(), Eigen::Quaterniond(p.prior.linear()),
+                                          1.0 / p.priorSigmaTranslation, 1.0 / p.priorSigmaRotation};
+        priorCost.reset(new ceres::AutoDiffCostFunction<MotionPriorResidual, 6, 7>(f));
+    }
+
     for (int it = 0; it < p.maxIterations; it++)
     {
         if (!associate(T)) break;
@@ -318,6 +357,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
         po.enable_fast_removal = false;
         ceres::Problem problem(po);
         problem.AddResidualBlock(&impl_->cost, nullptr, x);
+        if (priorCost) problem.AddResidualBlock(priorCost.get(), nullptr, x);
         problem.SetManifold(x, &impl_->manifold);
         ceres::Solver::Summary summary;
         ceres::Solve(opts, &problem, &summary);
@@ -399,7 +439,20 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
         res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
     const double dof = (p.residual == ResidualType::PointToPlane ? 1.0 : 3.0) * m - 6.0;
     const double sigma2 = dof > 0 ? sumE2 / dof : 1.0;
-    res.covariance = sigma2 * H.completeOrthogonalDecomposition().pseudoInverse();
+    // With the motion prior the estimate is the maximum a posteriori of lidar information H (the
+    // GICP model taken as calibrated, as in the optimisation) plus the prior's information (to
+    // first order its Jacobian in the tangent [rho, phi] is diag(I / sigma_t, R_p^T / sigma_r)).
+    // Without it, the Hessian is scaled by the residual variance.
+    Eigen::Matrix<double, 6, 6> Hpost = H / sigma2;
+    if (withPrior)
+    {
+        Hpost = H;
+        Hpost.topLeftCorner<3, 3>() +=
+            Eigen::Matrix3d::Identity() / (p.priorSigmaTranslation * p.priorSigmaTranslation);
+        Hpost.bottomRightCorner<3, 3>() +=
+            Eigen::Matrix3d::Identity() / (p.priorSigmaRotation * p.priorSigmaRotation);
+    }
+    res.covariance = Hpost.completeOrthogonalDecomposition().pseudoInverse();
     res.elapsedMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return res;

@@ -103,7 +103,12 @@ class LidarOdometry
                         Eigen::Isometry3d& pose);
     std::shared_ptr<const RegistrationTarget> classicMapTarget(
         const std::shared_ptr<const RegistrationTarget>& snapshot);
-    RegistrationResult scanToMap(const Eigen::Isometry3d& guess);
+    /// prior: the odometry-predicted pose (soft constraint of the stage's prior sigmas) or nullptr.
+    RegistrationResult scanToMap(const Eigen::Isometry3d& guess,
+                                 const Eigen::Isometry3d* prior = nullptr);
+    /// The stage's registration params with the gate and, when `prior` is given and the stage
+    /// has prior sigmas, the motion prior.
+    RegistrationParams withPrior(const StageParams& s, const Eigen::Isometry3d* prior) const;
     bool looksWrong(const RegistrationResult& r) const;
     void recover(const Eigen::Isometry3d& prevPose, const Eigen::Isometry3d& predicted,
                  RegistrationResult& best, ScanStats& st);

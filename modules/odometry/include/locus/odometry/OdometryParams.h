@@ -21,6 +21,11 @@ struct StageParams
     /// points are voxel centroids, so nearest neighbours of a perfectly aligned scan sit up to
     /// about one leaf apart at coarse leaves (0 disables).
     double gateLeafFactor = 0.0;
+    /// Soft motion prior from wheel/visual/kinematic odometry (RegistrationParams::hasPrior):
+    /// sigmas of the odometry-predicted pose per scan; 0 = off (the prior only seeds the stage).
+    /// Applied only when the scan's prior source is odometry.
+    double priorSigmaTranslation = 0.0;  ///< m
+    double priorSigmaRotation = 0.0;     ///< rad
 };
 
 struct KeyframeParams

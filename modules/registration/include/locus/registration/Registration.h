@@ -42,6 +42,15 @@ struct RegistrationParams
     RobustLoss robustLoss = RobustLoss::None;
     double robustScale = 1.0;  ///< in units of the whitened residual
     int minCorrespondences = 20;
+    /// Motion prior as a soft constraint (maximum a posteriori instead of pure registration):
+    /// adds |t - t_prior|^2 / sigma_t^2 + |2 vec(q_prior^-1 q)|^2 / sigma_r^2 to the cost. Where
+    /// the geometry constrains the pose (Hessian >> 1/sigma^2) the lidar decides; along weak
+    /// directions (tunnel axis, and the yaw coupled to it in bends) the prior holds the pose
+    /// instead of letting it slide. Off when hasPrior is false or a sigma is <= 0.
+    bool hasPrior = false;
+    Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();  ///< T_target_source prior
+    double priorSigmaTranslation = 0;                         ///< m
+    double priorSigmaRotation = 0;                            ///< rad
 };
 
 /// Everything a caller needs to judge a registration.
