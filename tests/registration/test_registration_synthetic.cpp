@@ -3,6 +3,8 @@
 #include <locus/registration/Registration.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <random>
 
 #include "synthetic_scene.h"
 
@@ -169,6 +171,52 @@ TEST(Registration, MotionPriorHoldsOnlyTheWeakDirection)
     p.priorSigmaRotation = 1e3;
     const auto loose = reg.align(source, target, prior, p);
     EXPECT_NEAR(loose.T.translation().y(), T.translation().y(), 0.003);
+}
+
+TEST(Registration, GravityPriorFixesRollInACircularTube)
+{
+    // A circular tube along x: rotation about the axis (roll) is unobservable by the geometry.
+    // The gravity prior (up known in both frames) must recover a 3 degree roll exactly.
+    // Target and source are independent samples of the tube (as two real scans are), so no
+    // point-to-point pairing can fix the roll.
+    auto sampleTube = [](unsigned seed)
+    {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<float> ux(-15.0f, 15.0f), ua(0.0f, 2.0f * float(M_PI));
+        locus::PointCloud tube;
+        for (int i = 0; i < 4000; i++)
+        {
+            const float a = ua(rng), x = ux(rng);
+            tube.push_back(x, 2.0f * std::cos(a), 2.0f * std::sin(a));
+            tube.nx.push_back(0.0f);
+            tube.ny.push_back(-std::cos(a));
+            tube.nz.push_back(-std::sin(a));
+        }
+        return tube;
+    };
+    const locus::PointCloud tube = sampleTube(4);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    locus::PointCloud source;
+    const Eigen::Isometry3d Ti = T.inverse();
+    locus::transformCloud(sampleTube(5), Ti.linear(), Ti.translation(), source);
+    locus::CloudTarget target(tube);
+
+    RegistrationParams p;
+    Registration reg(1);
+    const auto free = reg.align(source, target, Eigen::Isometry3d::Identity(), p);
+    ASSERT_TRUE(free.valid);
+    EXPECT_GT(rotErrDeg(free.T, T), 2.0);  // the geometry alone leaves the roll where it started
+
+    p.hasGravity = true;
+    p.upTarget = Eigen::Vector3d::UnitZ();
+    p.upSource = T.linear().transpose() * Eigen::Vector3d::UnitZ();  // what the IMU measures
+    p.gravitySigma = 0.005;
+    const auto r = reg.align(source, target, Eigen::Isometry3d::Identity(), p);
+    ASSERT_TRUE(r.valid);
+    EXPECT_LT(rotErrDeg(r.T, T), 0.1);
+    EXPECT_LT(rotErrDeg(r.T, T), 0.3 * rotErrDeg(free.T, T));
+    EXPECT_LT(r.T.translation().tail<2>().norm(), 0.01);
 }
 
 TEST(Registration, TooFewCorrespondencesIsInvalidAndKeepsGuess)

@@ -328,8 +328,16 @@ RegistrationResult LidarOdometry::scanToMap(const Eigen::Isometry3d& guess,
                                             const Eigen::Isometry3d* prior)
 {
     const bool classic = params_.scanToMap.registration.residual == ResidualType::ClassicGicp;
-    return registration_.align(scan_, *mapTarget_, guess, withPrior(params_.scanToMap, prior),
-                               classic ? &scanCovs_ : nullptr);
+    RegistrationParams rp = withPrior(params_.scanToMap, prior);
+    Eigen::Vector3d upBody;
+    if (params_.priors.gravitySigma > 0 && haveUpWorld_ && priors_.upInBody(stats_.stamp, upBody))
+    {
+        rp.hasGravity = true;
+        rp.upTarget = upWorld_;
+        rp.upSource = upBody;
+        rp.gravitySigma = params_.priors.gravitySigma;
+    }
+    return registration_.align(scan_, *mapTarget_, guess, rp, classic ? &scanCovs_ : nullptr);
 }
 
 bool LidarOdometry::looksWrong(const RegistrationResult& r) const
@@ -504,6 +512,17 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
             st.keyframe = true;
         }
         st.msMapUpdate = msSince(tu);
+    }
+
+    // Gravity prior: "up" in the world frame from the first scan with an IMU orientation.
+    if (!haveUpWorld_ && params_.priors.gravitySigma > 0)
+    {
+        Eigen::Vector3d upBody;
+        if (priors_.upInBody(stamp, upBody))
+        {
+            upWorld_ = (pose_.linear() * upBody).normalized();
+            haveUpWorld_ = true;
+        }
     }
 
     // The current scan becomes the scan-to-scan target of the next one (normals kept).

@@ -151,6 +151,7 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
         r.imuYawOnly = s.getBool("imu_yaw_only", r.imuYawOnly);
         r.freshness = s.getDouble("freshness", r.freshness, 1e-3, 60.0);
         r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
+        r.gravitySigma = s.getDouble("gravity_sigma", r.gravitySigma, 0.0, 1.0);
         s.finish();
     }
     {

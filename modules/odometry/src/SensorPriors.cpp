@@ -139,6 +139,23 @@ bool SensorPriors::angularVelocity(double t, Eigen::Vector3d& w) const
     return true;
 }
 
+bool SensorPriors::upInBody(double t, Eigen::Vector3d& up) const
+{
+    if (!imuFresh(t)) return false;
+    const auto it = std::lower_bound(imu_.begin(), imu_.end(), t,
+                                     [](const ImuSample& s, double v) { return s.t < v; });
+    const ImuSample* s = nullptr;
+    if (it == imu_.end())
+        s = &imu_.back();
+    else if (it == imu_.begin() || std::abs(it->t - t) < std::abs((it - 1)->t - t))
+        s = &*it;
+    else
+        s = &*(it - 1);
+    if (!s->hasQ) return false;
+    up = s->q.conjugate() * Eigen::Vector3d::UnitZ();  // R_world_body^T z
+    return true;
+}
+
 bool SensorPriors::imuRotation(double t0, double t1, Eigen::Matrix3d& R) const
 {
     if (!imuFresh(t1)) return false;

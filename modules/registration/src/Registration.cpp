@@ -199,6 +199,35 @@ struct MotionPriorResidual
     }
 };
 
+/// Gravity prior over the rotation of [t, q] (3 residuals): r = (R(q)^T u_target - u_source) /
+/// sigma; for unit vectors its norm is the tilt angle between them to first order (the component
+/// along u is of second order), so it constrains roll and pitch and leaves yaw free.
+struct GravityResidual
+{
+    Eigen::Vector3d upTarget, upSource;
+    double invSigma;
+
+    template <class T>
+    bool operator()(const T* x, T* r) const
+    {
+        const T qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+        // R^T u with R from the unit quaternion: rotate u by the conjugate quaternion.
+        const T ux = T(upTarget.x()), uy = T(upTarget.y()), uz = T(upTarget.z());
+        const T cx = -qx, cy = -qy, cz = -qz;
+        // v = u + 2 w (c x u) + 2 c x (c x u)
+        const T tx = T(2) * (cy * uz - cz * uy);
+        const T ty = T(2) * (cz * ux - cx * uz);
+        const T tz = T(2) * (cx * uy - cy * ux);
+        const T vx = ux + qw * tx + (cy * tz - cz * ty);
+        const T vy = uy + qw * ty + (cz * tx - cx * tz);
+        const T vz = uz + qw * tz + (cx * ty - cy * tx);
+        r[0] = (vx - T(upSource.x())) * T(invSigma);
+        r[1] = (vy - T(upSource.y())) * T(invSigma);
+        r[2] = (vz - T(upSource.z())) * T(invSigma);
+        return true;
+    }
+};
+
 double rotationAngle(const Eigen::Matrix3d& R)
 {
     return Eigen::AngleAxisd(R).angle();
@@ -333,6 +362,12 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
         priorCost.reset(new ceres::AutoDiffCostFunction<MotionPriorResidual, 6, 7>(f));
     }
 
+    std::unique_ptr<ceres::CostFunction> gravityCost;
+    if (p.hasGravity && p.gravitySigma > 0)
+        gravityCost.reset(new ceres::AutoDiffCostFunction<GravityResidual, 3, 7>(
+            new GravityResidual{p.upTarget.normalized(), p.upSource.normalized(),
+                                1.0 / p.gravitySigma}));
+
     for (int it = 0; it < p.maxIterations; it++)
     {
         if (!associate(T)) break;
@@ -358,6 +393,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
         ceres::Problem problem(po);
         problem.AddResidualBlock(&impl_->cost, nullptr, x);
         if (priorCost) problem.AddResidualBlock(priorCost.get(), nullptr, x);
+        if (gravityCost) problem.AddResidualBlock(gravityCost.get(), nullptr, x);
         problem.SetManifold(x, &impl_->manifold);
         ceres::Solver::Summary summary;
         ceres::Solve(opts, &problem, &summary);

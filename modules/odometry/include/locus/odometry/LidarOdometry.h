@@ -137,6 +137,8 @@ class LidarOdometry
     std::vector<Eigen::Matrix3d> scanCovs_;  // classic GICP only: per-point covariances
     std::shared_ptr<const RegistrationTarget> classicMapBase_, classicMapTarget_;  // classic only
     bool havePrev_ = false;
+    bool haveUpWorld_ = false;  ///< gravity prior: the IMU's "up" in the odometry world frame
+    Eigen::Vector3d upWorld_ = Eigen::Vector3d::UnitZ();
     double prevStamp_ = 0;
     Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d lastKeyframe_ = Eigen::Isometry3d::Identity();

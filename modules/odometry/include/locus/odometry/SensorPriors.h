@@ -23,6 +23,9 @@ struct SensorPriorParams
     double freshness = 0.4;  ///< s: a source is healthy while its last message is younger than this
     double maxExtrapolation = 0.05;  ///< s: how far past the newest sample a lookup may extrapolate
     double bufferSeconds = 10.0;     ///< history kept
+    /// Scan-to-submap gravity prior from the IMU orientation's roll/pitch (rad; 0 = off): keeps
+    /// roll and pitch referenced to gravity where the geometry leaves them weak.
+    double gravitySigma = 0.0;
 };
 
 /// Buffers odometry and IMU messages and answers relative-motion queries between two scan stamps,
@@ -47,6 +50,11 @@ class SensorPriors
     /// Angular velocity (body frame) of the IMU sample nearest to t, if the IMU is fresh at t: the
     /// de-skew rate over a sweep (samples inside a sweep may arrive after its scan).
     bool angularVelocity(double t, Eigen::Vector3d& w) const;
+
+    /// The IMU's gravity-aligned "up" (its world z) in the body frame at t, from the orientation
+    /// sample nearest to t, if the IMU is fresh and reports an orientation: roll and pitch are
+    /// referenced to gravity, so unlike yaw they do not drift.
+    bool upInBody(double t, Eigen::Vector3d& up) const;
 
     bool odometryFresh(double t) const;
     bool imuFresh(double t) const;

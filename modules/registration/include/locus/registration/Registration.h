@@ -51,6 +51,14 @@ struct RegistrationParams
     Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();  ///< T_target_source prior
     double priorSigmaTranslation = 0;                         ///< m
     double priorSigmaRotation = 0;                            ///< rad
+    /// Gravity prior (IMU roll/pitch): the unit "up" direction known in the target frame
+    /// (upTarget) and measured in the source frame (upSource) must agree, R^T upTarget = upSource,
+    /// with sigma gravitySigma (rad). Pins roll and pitch where the geometry leaves them weak
+    /// (circular tunnels). Off when hasGravity is false or gravitySigma <= 0.
+    bool hasGravity = false;
+    Eigen::Vector3d upTarget = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d upSource = Eigen::Vector3d::UnitZ();
+    double gravitySigma = 0;  ///< rad
 };
 
 /// Everything a caller needs to judge a registration.
