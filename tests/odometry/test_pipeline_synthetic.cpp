@@ -109,10 +109,15 @@ locus::PointCloud tunnelRings()
     return c;
 }
 
-double runTunnel(bool degeneracyHandling)
+double runTunnel(bool degeneracyHandling, double priorSigma = 0.0)
 {
     auto p = locus::OdometryParams::defaults();
     p.degeneracy.enabled = degeneracyHandling;
+    for (auto* st : {&p.scanToScan, &p.scanToMap})
+    {
+        st->priorSigmaTranslation = priorSigma;
+        st->priorSigmaRotation = priorSigma;
+    }
     p.recovery.enabled = false;
     locus::LidarOdometry odom(p);
     const locus::PointCloud scan = tunnelRings();
@@ -148,4 +153,20 @@ TEST(LidarOdometrySynthetic, TunnelDegeneracyKeepsThePriorAlongTheAxis)
         with, without, expected);
     EXPECT_NEAR(with, expected, 0.1);
     EXPECT_GT(std::abs(without - expected), 2 * std::abs(with - expected));
+}
+
+TEST(LidarOdometrySynthetic, OdometryMotionPriorAloneHoldsTheTunnelAxis)
+{
+    // Solution remapping off, the soft odometry prior on: the MAP estimate keeps most of the
+    // odometry's motion along the unobservable axis by itself. Identical scans pull towards "no
+    // motion" with the in-plane GICP information (~N/2 and more where ring normals tilt), so the
+    // prior must be tight to win (sigma 2 mm per scan here; 1 cm gives only 0.16 m of 9.5 m):
+    // that is why the remapping stays on by default and the prior only adds to it.
+    const double expected = 5.0 * 0.1 * 19;
+    const double withPrior = runTunnel(false, 0.002);
+    const double without = runTunnel(false);
+    std::printf("tunnel: x after 19 steps: motion prior only %.3f m, nothing %.3f m (truth %.1f)\n",
+                withPrior, without, expected);
+    EXPECT_NEAR(withPrior, expected, 0.06 * expected);
+    EXPECT_GT(std::abs(without - expected), 10 * std::abs(withPrior - expected));
 }
