@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "locus_test_data.h"
 #include "sequence_runner.h"
@@ -71,6 +72,56 @@ TEST(RealSequence, UrbanDrivingHdl64EveryScanRegisteredAtPlausibleSpeed)
         EXPECT_FALSE(stats[i].s2mRejected) << i;
         EXPECT_GT(stats[i].s2mInlierRatio, 0.6) << i;
     }
+}
+
+TEST(RealSequence, FailedRegistrationFallsBackToThePriorAndReacquires)
+{
+    // udacity HDL-64E at ~7.6 m/s; scan 11 is replaced by garbage (5000 random points in a 200 m
+    // cube: a blinded / corrupted sweep that still has enough points). Its registration must fail
+    // and be marked, its pose must be the constant-velocity prior, it must not enter the map, and
+    // the next scans must register again and end where the clean run ends.
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1");
+    const auto params = locus::OdometryParams::defaults();
+    const auto clean = locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd",
+                                                params);
+    ASSERT_EQ(clean.size(), 22u);
+
+    locus::LidarOdometry odom(params);
+    const auto files = locus::listScanFiles(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd");
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-100.0f, 100.0f);
+    std::vector<locus::ScanStats> stats;
+    locus::Trajectory est;
+    for (std::size_t i = 0; i < files.size(); i++)
+    {
+        locus::PointCloud c;
+        if (i == 11)
+            for (int k = 0; k < 5000; k++) c.push_back(u(rng), u(rng), u(rng));
+        else
+            locus::readCloud(files[i], "pcd", c);
+        auto obs = mrpt::obs::CObservationPointCloud::Create();
+        obs->pointcloud = locus::toPointsMap(c);
+        obs->sensorLabel = "lidar";
+        obs->timestamp = mrpt::Clock::fromDouble(0.1 * double(i));
+        ASSERT_TRUE(odom.process(obs)) << i;  // never skipped: the scan itself is well formed
+        est.push_back(odom.currentPose());
+        stats.push_back(odom.lastStats());
+    }
+    ASSERT_EQ(est.size(), 22u);
+    EXPECT_TRUE(stats[11].s2mRejected);
+    EXPECT_FALSE(stats[11].keyframe);
+    const Eigen::Vector3d v10 = est[10].T.translation() - est[9].T.translation();
+    const Eigen::Vector3d v11 = est[11].T.translation() - est[10].T.translation();
+    EXPECT_LT((v11 - v10).norm(), 0.05);  // the constant-velocity prior
+    for (std::size_t i = 13; i < 22; i++)
+    {
+        EXPECT_FALSE(stats[i].s2mRejected) << i;
+        EXPECT_GT(stats[i].s2mInlierRatio, 0.6) << i;
+    }
+    const double endGap = (est.back().T.translation() - clean.back().T.translation()).norm();
+    std::printf("garbage scan 11: rejected %d, end %.3f m from the clean run\n",
+                int(stats[11].s2mRejected), endGap);
+    EXPECT_LT(endGap, 0.10);
 }
 
 TEST(RealSequence, BitIdenticalForOneAndTwoThreads)

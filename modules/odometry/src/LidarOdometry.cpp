@@ -503,8 +503,11 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         const Eigen::Isometry3d sinceKf = lastKeyframe_.inverse() * pose_;
         const auto tu = Clock::now();
         map_->updateRobotPosition(pose_.translation());
-        if (sinceKf.translation().norm() > params_.keyframes.translation ||
-            angleOf(sinceKf) > params_.keyframes.rotation)
+        // A scan whose scan-to-submap registration failed keeps the prior's pose but never
+        // enters the map: garbage (a blinded or corrupted sweep) must not poison the re-acquisition
+        // of the next scans.
+        if (!st.s2mRejected && (sinceKf.translation().norm() > params_.keyframes.translation ||
+                                angleOf(sinceKf) > params_.keyframes.rotation))
         {
             transformCloud(scan_, pose_.linear(), pose_.translation(), worldScan_);
             map_->insert(worldScan_);
