@@ -82,8 +82,8 @@ TEST(RealSequence, FailedRegistrationFallsBackToThePriorAndReacquires)
     // the next scans must register again and end where the clean run ends.
     LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1");
     const auto params = locus::OdometryParams::defaults();
-    const auto clean = locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd",
-                                                params);
+    const auto clean =
+        locus::test::runSequence(dataPath("udacity_kitti_raw_hdl64/data_1"), "pcd", params);
     ASSERT_EQ(clean.size(), 22u);
 
     locus::LidarOdometry odom(params);

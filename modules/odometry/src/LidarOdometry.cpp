@@ -448,9 +448,10 @@ bool LidarOdometry::processScanLocked(double stamp, std::size_t rawPoints)
         {
             const auto ts = Clock::now();
             const bool odom = src == PriorSource::Odometry;
-            const auto r = registration_.align(scan_, prevTarget_, predicted,
-                                               withPrior(params_.scanToScan, odom ? &predicted : nullptr),
-                                               classic ? &scanCovs_ : nullptr);
+            const auto r =
+                registration_.align(scan_, prevTarget_, predicted,
+                                    withPrior(params_.scanToScan, odom ? &predicted : nullptr),
+                                    classic ? &scanCovs_ : nullptr);
             st.msScanToScan = msSince(ts);
             st.s2sIterations = r.iterations;
             st.s2sCost = r.finalCost;

@@ -4,8 +4,8 @@
 #include <locus/registration/Registration.h>
 #include <locus/registration/Se3Manifold.h>
 
-#include <Eigen/LU>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -87,7 +87,8 @@ struct Match
 using Mat13 = Eigen::Matrix<double, 13, 13>;
 
 /// With correspondences frozen, the GICP cost sum_i r_i^T M_i r_i, r_i = b_i - R a_i - t (Segal et
-/// al. 2009, eq. 2) is an exact quadratic form theta^T Q theta in theta = [vec(R); t; 1] (13 numbers):
+/// al. 2009, eq. 2) is an exact quadratic form theta^T Q theta in theta = [vec(R); t; 1] (13
+/// numbers):
 ///   Q_RR = sum (a a^T) (x) M,  Q_Rt = sum a (x) M,  Q_R1 = -sum a (x) M b,
 ///   Q_tt = sum M,  Q_t1 = -sum M b,  Q_11 = sum b^T M b.
 /// Accumulating Q is O(n) once per outer iteration; Ceres then minimises |U theta(q, t)|^2 with
@@ -279,57 +280,58 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     {
         const Eigen::Matrix3d R = Tc.linear();
         const Eigen::Vector3d tt = Tc.translation();
-        pool_.parallelFor(
-            n,
-            [&](std::size_t b, std::size_t e)
-            {
-                for (std::size_t i = b; i < e; i++)
-                {
-                    const Eigen::Vector3d a = source.pointd(i);
-                    const Eigen::Vector3d pa = R * a + tt;
-                    const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
-                    std::uint32_t idx;
-                    float d2;
-                    if (!target.nearest(q, maxD2, idx, d2))
-                    {
-                        corr[i] = -1;
-                        continue;
-                    }
-                    Match& m = perPoint[i];
-                    m.a = a;
-                    m.b = target.point(idx);
-                    if (p.residual == ResidualType::PointToPlane)
-                    {
-                        const Eigen::Vector3d nb = target.normal(idx);
-                        m.M = nb * nb.transpose();
-                    }
-                    else
-                    {
-                        Eigen::Matrix3d Ca, Cb;
-                        if (p.residual == ResidualType::NormalGicp)
-                        {
-                            Ca = covarianceFromNormal(source.normald(i), eps);
-                            Cb = covarianceFromNormal(target.normal(idx), eps);
-                        }
-                        else
-                        {
-                            Ca = (*sourceCovs)[i];
-                            const Eigen::Matrix3d* cb = target.covariance(idx);
-                            Cb = cb ? *cb : covarianceFromNormal(target.normal(idx), eps);
-                        }
-                        // S is symmetric positive definite (eps > 0): closed-form 3x3 inverse.
-                        const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
-                        m.M = S.inverse();
-                    }
-                    if (p.robustLoss != RobustLoss::None)
-                    {
-                        const Eigen::Vector3d r = m.b - pa;
-                        const double e2 = r.dot(m.M * r);
-                        m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
-                    }
-                    corr[i] = static_cast<std::int32_t>(idx);
-                }
-            });
+        pool_.parallelFor(n,
+                          [&](std::size_t b, std::size_t e)
+                          {
+                              for (std::size_t i = b; i < e; i++)
+                              {
+                                  const Eigen::Vector3d a = source.pointd(i);
+                                  const Eigen::Vector3d pa = R * a + tt;
+                                  const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
+                                  std::uint32_t idx;
+                                  float d2;
+                                  if (!target.nearest(q, maxD2, idx, d2))
+                                  {
+                                      corr[i] = -1;
+                                      continue;
+                                  }
+                                  Match& m = perPoint[i];
+                                  m.a = a;
+                                  m.b = target.point(idx);
+                                  if (p.residual == ResidualType::PointToPlane)
+                                  {
+                                      const Eigen::Vector3d nb = target.normal(idx);
+                                      m.M = nb * nb.transpose();
+                                  }
+                                  else
+                                  {
+                                      Eigen::Matrix3d Ca, Cb;
+                                      if (p.residual == ResidualType::NormalGicp)
+                                      {
+                                          Ca = covarianceFromNormal(source.normald(i), eps);
+                                          Cb = covarianceFromNormal(target.normal(idx), eps);
+                                      }
+                                      else
+                                      {
+                                          Ca = (*sourceCovs)[i];
+                                          const Eigen::Matrix3d* cb = target.covariance(idx);
+                                          Cb = cb ? *cb
+                                                  : covarianceFromNormal(target.normal(idx), eps);
+                                      }
+                                      // S is symmetric positive definite (eps > 0): closed-form 3x3
+                                      // inverse.
+                                      const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
+                                      m.M = S.inverse();
+                                  }
+                                  if (p.robustLoss != RobustLoss::None)
+                                  {
+                                      const Eigen::Vector3d r = m.b - pa;
+                                      const double e2 = r.dot(m.M * r);
+                                      m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
+                                  }
+                                  corr[i] = static_cast<std::int32_t>(idx);
+                              }
+                          });
         matches.clear();
         double sumDist = 0;
         for (std::size_t i = 0; i < n; i++)
@@ -352,21 +354,21 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     opts.minimizer_progress_to_stdout = false;
     opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
 
-    const bool withPrior =
-        p.hasPrior && p.priorSigmaTranslation > 0 && p.priorSigmaRotation > 0;
+    const bool withPrior = p.hasPrior && p.priorSigmaTranslation > 0 && p.priorSigmaRotation > 0;
     std::unique_ptr<ceres::CostFunction> priorCost;
     if (withPrior)
     {
-        auto* f = new MotionPriorResidual{p.prior.translation(), Eigen::Quaterniond(p.prior.linear()),
-                                          1.0 / p.priorSigmaTranslation, 1.0 / p.priorSigmaRotation};
+        auto* f =
+            new MotionPriorResidual{p.prior.translation(), Eigen::Quaterniond(p.prior.linear()),
+                                    1.0 / p.priorSigmaTranslation, 1.0 / p.priorSigmaRotation};
         priorCost.reset(new ceres::AutoDiffCostFunction<MotionPriorResidual, 6, 7>(f));
     }
 
     std::unique_ptr<ceres::CostFunction> gravityCost;
     if (p.hasGravity && p.gravitySigma > 0)
-        gravityCost.reset(new ceres::AutoDiffCostFunction<GravityResidual, 3, 7>(
-            new GravityResidual{p.upTarget.normalized(), p.upSource.normalized(),
-                                1.0 / p.gravitySigma}));
+        gravityCost.reset(
+            new ceres::AutoDiffCostFunction<GravityResidual, 3, 7>(new GravityResidual{
+                p.upTarget.normalized(), p.upSource.normalized(), 1.0 / p.gravitySigma}));
 
     for (int it = 0; it < p.maxIterations; it++)
     {
