@@ -226,6 +226,9 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
     std::size_t mask = table_.size() - 1;
     const bool withI = in.hasIntensity(), withT = in.hasTime();
     const std::size_t n = in.size();
+    // Consecutive returns (one firing column, one ring) often share a voxel: remember the last one.
+    std::uint64_t lastKey = ~std::uint64_t(0);
+    std::uint32_t lastVoxel = 0;
     for (std::size_t i = 0; i < n; i++)
     {
         const float px = in.x[i], py = in.y[i], pz = in.z[i];
@@ -234,9 +237,9 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
         const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
         const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
         const std::uint64_t key = cx + nx * (cy + ny * cz);
-        std::size_t h = slotOf(key, shift);
-        std::uint32_t v;
-        while (true)
+        std::uint32_t v = lastVoxel;
+        std::size_t h = key == lastKey ? 0 : slotOf(key, shift);
+        while (key != lastKey)
         {
             v = table_[h];
             if (v == kEmptySlot)
@@ -255,6 +258,8 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
             if (sums_[v].key == key) break;
             h = (h + 1) & mask;
         }
+        lastKey = key;
+        lastVoxel = v;
         VoxelSum& s = sums_[v];
         s.x += px;
         s.y += py;
