@@ -42,6 +42,7 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   imu_yaw_only: false
   freshness: 0.4        # s: a source is healthy while its last message is younger than this
   max_extrapolation: 0.05
+  gravity_sigma: 0.0    # rad, scan-to-submap roll/pitch prior from the IMU orientation (0 = off)
 
 degeneracy:             # tunnels: weak translation directions keep the prior's motion
   enabled: true
@@ -63,6 +64,8 @@ scan_to_scan:           # paper step 7
   max_translation: 1.0  # m: bigger steps are rejected (prior kept)
   max_rotation: 1.0     # rad
   gate_leaf_factor: 0.0 # gate = max(max_correspondence_distance, factor * leaf)
+  prior_sigma_translation: 0.0  # m per scan: soft odometry prior (MAP), 0 = the prior only seeds
+  prior_sigma_rotation: 0.0     # rad per scan   (applied when the prior source is odometry)
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -76,6 +79,8 @@ scan_to_map:            # paper step 8
   max_translation: 1.0
   max_rotation: 1.0
   gate_leaf_factor: 1.0 # map points are voxel centroids: gate at least one leaf
+  prior_sigma_translation: 0.0  # m per scan: soft odometry prior (MAP), 0 = the prior only seeds
+  prior_sigma_rotation: 0.0     # rad per scan   (applied when the prior source is odometry)
 
 keyframes:              # paper step 9
   translation: 1.0
