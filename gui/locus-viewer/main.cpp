@@ -35,10 +35,14 @@ void parseSize(const std::string& s, int& w, int& h)
     const auto x = s.find('x');
     if (x != std::string::npos)
     {
-        w = static_cast<int>(std::strtol(s.substr(0, x).c_str(), &e, 10));
-        const bool okW = *e == '\0';
-        h = static_cast<int>(std::strtol(s.substr(x + 1).c_str(), &e, 10));
-        if (okW && *e == '\0' && w >= 64 && h >= 64 && w <= 8192 && h <= 8192) return;
+        // Named strings: strtol's end pointer must not point into a destroyed temporary (ASan:
+        // stack-use-after-scope with short strings).
+        const std::string ws = s.substr(0, x), hs = s.substr(x + 1);
+        w = static_cast<int>(std::strtol(ws.c_str(), &e, 10));
+        const bool okW = !ws.empty() && *e == '\0';
+        h = static_cast<int>(std::strtol(hs.c_str(), &e, 10));
+        if (okW && !hs.empty() && *e == '\0' && w >= 64 && h >= 64 && w <= 8192 && h <= 8192)
+            return;
     }
     throw locus::Error("--size: '" + s + "' is not WxH with 64..8192 pixels (e.g. 1024x768)");
 }

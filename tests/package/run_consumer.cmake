@@ -5,7 +5,8 @@ if(r)
   message(FATAL_ERROR "install failed: ${r}")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC} -B ${WORK}/build -DCMAKE_PREFIX_PATH=${WORK}/prefix
-  -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE r OUTPUT_VARIABLE o ERROR_VARIABLE e)
+  -DCMAKE_BUILD_TYPE=Release "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}"
+  RESULT_VARIABLE r OUTPUT_VARIABLE o ERROR_VARIABLE e)
 if(r)
   message(FATAL_ERROR "configure of the consumer failed:\n${o}\n${e}")
 endif()

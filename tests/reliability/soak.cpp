@@ -19,6 +19,7 @@
 #include <locus/io/SequenceFiles.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <locus/simulation/Simulator.h>
+#include <malloc.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/system/datetime.h>
@@ -43,6 +44,23 @@ double rssMB()
     long pages = 0, resident = 0;
     f >> pages >> resident;
     return resident * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+}  // namespace
+
+// Provided by the sanitizer runtimes (ASan, LSan, TSan): bytes currently allocated by the program.
+extern "C" std::size_t __sanitizer_get_current_allocated_bytes() __attribute__((weak));
+
+namespace
+{
+/// Live heap (MB): what the program holds, whatever the allocator keeps mapped (RSS also counts
+/// freed memory the allocator has not returned to the system, and code and stacks).
+double heapMB()
+{
+    if (__sanitizer_get_current_allocated_bytes)
+        return double(__sanitizer_get_current_allocated_bytes()) / (1024.0 * 1024.0);
+    const struct mallinfo2 mi = mallinfo2();
+    return double(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
 }
 
 /// Least-squares slope of y over x.
@@ -81,7 +99,8 @@ class RssSampler
             csv_ = std::fopen(csvPath.c_str(), "w");
             if (!csv_) throw locus::Error(csvPath + ": cannot open for writing");
             std::fputs(
-                "scans,sensor_s,elapsed_s,rss_mb,map_points,ms_mean,ms_max,skipped,distance_m\n",
+                "scans,sensor_s,elapsed_s,rss_mb,heap_mb,map_points,ms_mean,ms_max,skipped,"
+                "distance_m\n",
                 csv_);
         }
     }
@@ -108,24 +127,26 @@ class RssSampler
         msWindowMax_ = std::max(msWindowMax_, st.msTotal);
         msMax_ = std::max(msMax_, st.msTotal);
         if (scans % every_ != 0) return;
-        const double r = rssMB(), t = elapsed();
+        const double r = rssMB(), h = heapMB(), t = elapsed();
         rssMax_ = std::max(rssMax_, r);
         if (filled && filledAt_ == 0)
         {
             filledAt_ = scans;
             rssFilled_ = r;
+            heapFilled_ = h;
         }
         if (filledAt_ > 0)
         {
             sx_.push_back(double(scans) / 1000.0);
             sy_.push_back(r);
+            sheap_.push_back(h);
             sh_.push_back(t / 3600.0);
         }
         if (csv_)
         {
-            std::fprintf(csv_, "%zu,%.1f,%.1f,%.2f,%zu,%.2f,%.2f,%zu,%.1f\n", scans, sensorSeconds,
-                         t, r, st.mapPoints, msWindow_ / double(every_), msWindowMax_,
-                         odom.scansSkipped(), distance);
+            std::fprintf(csv_, "%zu,%.1f,%.1f,%.2f,%.2f,%zu,%.2f,%.2f,%zu,%.1f\n", scans,
+                         sensorSeconds, t, r, h, st.mapPoints, msWindow_ / double(every_),
+                         msWindowMax_, odom.scansSkipped(), distance);
             std::fflush(csv_);
         }
         msWindow_ = msWindowMax_ = 0;
@@ -145,6 +166,11 @@ class RssSampler
                 "samples\n",
                 filledAt_, rssFilled_, rssEnd, rssEnd - rssFilled_, slope(sx_, sy_),
                 slope(sh_, sy_), sx_.size());
+        if (filledAt_ > 0)
+            std::printf(
+                "soak: live heap after the window filled: %.1f MB -> end %.1f MB: slope "
+                "%+.3f MB per 1000 scans\n",
+                heapFilled_, sheap_.empty() ? heapFilled_ : sheap_.back(), slope(sx_, sheap_));
         else
             std::printf("soak: too short for the window to fill\n");
     }
@@ -154,7 +180,9 @@ class RssSampler
     std::FILE* csv_ = nullptr;
     std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
     std::vector<double> sx_, sy_, sh_;
+    std::vector<double> sheap_;
     double msWindow_ = 0, msWindowMax_ = 0, msMax_ = 0, rssFilled_ = 0, rssMax_ = 0;
+    double heapFilled_ = 0;
     std::size_t filledAt_ = 0;
 };
 
