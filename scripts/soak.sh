@@ -15,7 +15,15 @@
 #   --lsan: build in build-lsan with LeakSanitizer alone (-fsanitize=leak, LOCUS_LSAN: almost no
 #           slowdown), so the same run gives the RSS curve and the leak check at exit
 #           (suppressions: tests/reliability/lsan.supp, third-party only, listed in the log).
+#           LeakSanitizer keeps every distinct allocation call stack for ever, and its fast
+#           frame-pointer unwinder returns junk frames past the first library built without frame
+#           pointers (MRPT, Ceres, libstdc++), so with deep stacks almost every stack is new: RSS
+#           +6.0 MB per 1000 scans with the default 30 frames, +4.5 with 6, -0.005 with 2, while the
+#           live heap stays flat (measured, 3000-6000 scans). The soak records 2 frames
+#           (SOAK_LSAN_STACK=2: the allocation site and its caller; the suppressions still match);
+#           re-run with SOAK_LSAN_STACK=30 to see the full origin of a reported leak.
 #   --asan: build in build-asan (ASan + UBSan + LeakSanitizer; ~5x slower, RSS not meaningful).
+# The CSV has the RSS and the live heap (bytes the program holds, from the allocator) per sample.
 # Output in out/soak/: soak_<date>.csv (samples) and soak_<date>.log (report + leak report).
 # The exit code is locus-soak's: 0 ok, 2 a scan not processed, 23 LeakSanitizer found a leak.
 # Data for the replay: $LOCUS_DATA_DIR (../shared/data).
@@ -60,6 +68,9 @@ LOG=$STEM.log
 export ASAN_OPTIONS=detect_leaks=1
 # Suppressed (third-party) leaks are listed in the log so that the report shows what was ignored.
 export LSAN_OPTIONS=suppressions=$PWD/tests/reliability/lsan.supp:print_suppressions=1
+if [ "$BUILD_DIR" = build-lsan ]; then
+  LSAN_OPTIONS+=:malloc_context_size=${SOAK_LSAN_STACK:-2}
+fi
 if [ $SYNTHETIC = 1 ]; then
   echo "[soak] synthetic $ROBOT run ${SIM_ARGS[*]} with $PARAMS, RSS every $EVERY scans -> $CSV, $LOG"
   cmdline=("$BUILD_DIR/bin/locus-soak" --synthetic --robot "$ROBOT" "${SIM_ARGS[@]}")
