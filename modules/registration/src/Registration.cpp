@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -233,6 +234,25 @@ double rotationAngle(const Eigen::Matrix3d& R)
 {
     return Eigen::AngleAxisd(R).angle();
 }
+/// Nearest target point to q within sqrt(maxD2), the search bounded by the distance to `hint` (the
+/// point's match in the previous outer iteration; -1: none). The nearest point is no farther than
+/// the hint, so the bound (with a relative slack for round-off) only prunes subtrees that cannot
+/// hold it: the answer is the unbounded search's, found after visiting far fewer nodes once the
+/// pose has nearly converged. Falls back to the hint if round-off made the bounded search miss.
+bool nearestFrom(const RegistrationTarget& target, const float* q, float maxD2, std::int32_t hint,
+                 std::uint32_t& idx, float& d2)
+{
+    if (hint < 0) return target.nearest(q, maxD2, idx, d2);
+    const Eigen::Vector3d h = target.point(std::uint32_t(hint));
+    const float dx = q[0] - float(h.x()), dy = q[1] - float(h.y()), dz = q[2] - float(h.z());
+    const float hd2 = dx * dx + dy * dy + dz * dz;
+    if (!(hd2 <= maxD2)) return target.nearest(q, maxD2, idx, d2);
+    if (target.nearest(q, std::min(maxD2, hd2 * 1.0001f), idx, d2)) return true;
+    idx = std::uint32_t(hint);
+    d2 = hd2;
+    return true;
+}
+
 }  // namespace
 
 struct Registration::Impl
@@ -276,6 +296,8 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     double x[7];
 
     // Finds correspondences for pose T and freezes the whitening of each (GICP: M_i uses R of T).
+    // From the second call on, each point's search starts bounded by its previous match.
+    bool warm = false;
     auto associate = [&](const Eigen::Isometry3d& Tc)
     {
         const Eigen::Matrix3d R = Tc.linear();
@@ -290,7 +312,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
                                   const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
                                   std::uint32_t idx;
                                   float d2;
-                                  if (!target.nearest(q, maxD2, idx, d2))
+                                  if (!nearestFrom(target, q, maxD2, warm ? corr[i] : -1, idx, d2))
                                   {
                                       corr[i] = -1;
                                       continue;
@@ -332,6 +354,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
                                   corr[i] = static_cast<std::int32_t>(idx);
                               }
                           });
+        warm = true;
         matches.clear();
         double sumDist = 0;
         for (std::size_t i = 0; i < n; i++)
