@@ -137,19 +137,14 @@ locus::OdometryParams withSettings(locus::OdometryParams p, int threads, int nDe
     return p;
 }
 
-RunResult runSequence(const Sequence& seq, const locus::OdometryParams& base, int threads,
-                      int nDesired, int loops, bool splitPass)
+/// One more loop of `seq` with the run's settings: its per-scan rows are appended to r.loopRows.
+void runLoop(const Sequence& seq, const locus::OdometryParams& base, bool splitPass, RunResult& r)
 {
-    const locus::OdometryParams p = withSettings(base, threads, nDesired);
-    RunResult r;
-    r.dataset = seq.name;
-    r.threads = threads;
-    r.nDesired = nDesired;
-    r.loops = loops;
-    r.loadBefore = loadAverage1();
+    const locus::OdometryParams p = withSettings(base, r.threads, r.nDesired);
+    if (r.loopRows.empty()) r.loadBefore = loadAverage1();
     const double cpu0 = processCpuMs();
     const auto w0 = Clock::now();
-    for (int loop = 0; loop < loops; loop++)
+    const bool first = r.loopRows.empty();
     {
         locus::LidarOdometry odom(p);
         std::vector<ScanRow>& rows = r.loopRows.emplace_back();
@@ -161,30 +156,38 @@ RunResult runSequence(const Sequence& seq, const locus::OdometryParams& base, in
             row.cpuMs = processCpuMs() - c0;
             row.st = odom.lastStats();
             rows.push_back(row);
-            if (posed && loop == 0) r.trajectory.push_back(odom.currentPose());
+            if (posed && first) r.trajectory.push_back(odom.currentPose());
         }
         // The split of preprocessing (same parameters, same scans, separate pass).
-        if (!splitPass) continue;
-        locus::RangeFilter range(p.preprocess.range);
-        locus::ObservationProcessor pre(p.preprocess);
-        PointCloud work, out;
-        for (std::size_t i = 0; i < seq.clouds.size(); i++)
+        if (splitPass)
         {
-            work = seq.clouds[i];
-            const auto t0 = Clock::now();
-            range.filter(work);
-            const auto t1 = Clock::now();
-            pre.processBodyCloud(work, Eigen::Vector3f::Zero(), out);
-            ScanRow& row = rows[i];
-            row.msRange = msBetween(t0, t1);
-            row.msVoxel = pre.lastStats().t_voxel_ms;
-            row.msNormals = pre.lastStats().t_normals_ms;
+            locus::RangeFilter range(p.preprocess.range);
+            locus::ObservationProcessor pre(p.preprocess);
+            PointCloud work, out;
+            for (std::size_t i = 0; i < seq.clouds.size(); i++)
+            {
+                work = seq.clouds[i];
+                const auto t0 = Clock::now();
+                range.filter(work);
+                const auto t1 = Clock::now();
+                pre.processBodyCloud(work, Eigen::Vector3f::Zero(), out);
+                ScanRow& row = rows[i];
+                row.msRange = msBetween(t0, t1);
+                row.msVoxel = pre.lastStats().t_voxel_ms;
+                row.msNormals = pre.lastStats().t_normals_ms;
+            }
         }
     }
-    r.scans = minOverLoops(r.loopRows);
-    r.wallS = msBetween(w0, Clock::now()) / 1e3;
-    r.cpuS = (processCpuMs() - cpu0) / 1e3;
+    r.wallS += msBetween(w0, Clock::now()) / 1e3;
+    r.cpuS += (processCpuMs() - cpu0) / 1e3;
     r.loadAfter = loadAverage1();
+}
+
+/// After the last loop: per-scan minimum over the loops and APE of the first loop's trajectory.
+void finishRun(const Sequence& seq, RunResult& r)
+{
+    r.loops = int(r.loopRows.size());
+    r.scans = minOverLoops(r.loopRows);
     if (!seq.groundTruth.empty())
     {
         locus::EvalOptions opt;
@@ -192,7 +195,6 @@ RunResult runSequence(const Sequence& seq, const locus::OdometryParams& base, in
         r.ape = locus::evaluate(seq.groundTruth, r.trajectory, opt);
         r.haveApe = true;
     }
-    return r;
 }
 
 /// Median and p99 of one per-scan quantity; registration stages only over scans that ran them.
@@ -286,7 +288,7 @@ int run(int argc, char** argv)
                                       "1000,2000,3000,5000,10000", "LIST", cmd);
     TCLAP::ValueArg<std::string> dsArg("", "datasets", "sequences: udacity (HDL-64E), balm (OS0)",
                                        false, "udacity,balm", "LIST", cmd);
-    TCLAP::ValueArg<int> loopsArg("", "loops", "runs of each sequence (per-scan minimum over them)",
+    TCLAP::ValueArg<int> loopsArg("", "loops", "runs of each sequence, interleaved (per-scan minimum over them)",
                                   false, 1, "N", cmd);
     TCLAP::ValueArg<std::string> csvArg("", "csv", "per-scan rows of every run (CSV)", false, "",
                                         "FILE", cmd);
@@ -342,10 +344,24 @@ int run(int argc, char** argv)
 
     // ---- runs -------------------------------------------------------------------------------
     std::vector<RunResult> runs;
+    // Loops are interleaved (every run once, then every run again, ...): the per-scan minimum
+    // over the loops then comes from different minutes, so a burst of load on this shared machine
+    // does not make one setting look slow.
+    std::vector<const Sequence*> runSeq;
     for (const Sequence& s : seqs)
         for (int n : nList)
             for (int th : threadCounts)
-                runs.push_back(runSequence(s, base, th, n, loops, !noSplitArg.getValue()));
+            {
+                RunResult& r = runs.emplace_back();
+                r.dataset = s.name;
+                r.threads = th;
+                r.nDesired = n;
+                runSeq.push_back(&s);
+            }
+    for (int loop = 0; loop < loops; loop++)
+        for (std::size_t k = 0; k < runs.size(); k++)
+            runLoop(*runSeq[k], base, !noSplitArg.getValue(), runs[k]);
+    for (std::size_t k = 0; k < runs.size(); k++) finishRun(*runSeq[k], runs[k]);
 
     if (csvArg.isSet())
     {
