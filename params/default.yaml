@@ -15,7 +15,7 @@ preprocess:
     max_leaf: 5.0
     adaptive: true
     gain: 0.5           # d' = d (N/N_desired)^gain; 1.0 = the paper's law (oscillates)
-    max_passes: 4       # re-filter the same scan (up to 3 more times) while the count is off by > tolerance
+    max_passes: 8       # re-filter the same scan (up to 7 more times) while the count is off by > tolerance
     tolerance: 0.1
   normals:
     k: 20               # PCA neighbours (paper step 5)

@@ -5,7 +5,7 @@
 # runs them on the shared real data, printing their tables (also saved in $OUT).
 #   scripts/bench.sh                 everything: 3-5 min of benchmarks on 2 loaded cores (+ ~7 min
 #                                    for the first build of build-bench/)
-#   BENCH_REPS=15 BENCH_LOOPS=3 BENCH_THREADS=1,2 scripts/bench.sh   (the defaults; pipeline timings are
+#   BENCH_REPS=15 BENCH_LOOPS=5 BENCH_THREADS=1,2 scripts/bench.sh   (the defaults; pipeline timings are
 #                                    the per-scan minimum over BENCH_LOOPS runs of each sequence)
 # Data: $LOCUS_DATA_DIR (default ../shared/data). Timings on a shared machine are noisy: every
 # table carries the 1-minute load average, the registration table interleaves the methods, and the
@@ -58,7 +58,7 @@ echo "== locus-bench-registration   ($(uptime | sed 's/.*load/load/'))"
 echo
 echo "== locus-bench-pipeline   ($(uptime | sed 's/.*load/load/'))"
 "$BIN/locus-bench-pipeline" --data "$DATA" --params params/default.yaml \
-  --threads "${BENCH_THREADS:-1,2}" --loops "${BENCH_LOOPS:-3}" \
+  --threads "${BENCH_THREADS:-1,2}" --loops "${BENCH_LOOPS:-5}" \
   --csv "$OUT/pipeline_scans.csv" | tee "$OUT/pipeline.txt"
 echo
 echo "tables in $OUT/ (registration.txt, pipeline.txt, pipeline_scans.csv); $(uptime | sed 's/.*load/load/')"

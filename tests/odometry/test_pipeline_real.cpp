@@ -3,9 +3,12 @@
 #include <locus/eval/Evaluate.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 #include <locus/preprocess/NormalEstimator.h>
+#include <locus/preprocess/RangeFilter.h>
 #include <locus/registration/Registration.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <random>
 
@@ -281,4 +284,43 @@ TEST(RealSequence, OusterOs1FramesMatchTheSdkPoses)
     ASSERT_EQ(est.size(), 3u);
     EXPECT_NEAR(est[1].T.translation().norm(), 0.245, 0.04);
     EXPECT_NEAR(est[2].T.translation().norm(), 0.498, 0.03);
+}
+
+TEST(RealScans, AdaptiveVoxelFilterHoldsPartialHesaiSweepsWithinTenPercent)
+{
+    // Hesai PandarXT32M frames of the NeBula static set are partial sweeps of 13k-37k points, so
+    // the leaf that gives N_desired changes by a factor of ~2 from one frame to the next: the
+    // in-scan refinement passes (default max_passes) must absorb that. The 5 frames are fed
+    // cyclically (range filter, then the filter with its defaults) and every count from frame 10
+    // on must be within +-10 % of N_desired, also at N_desired 10000 (2 frames have < 15k points).
+    const std::string dir = "nebula_static_vlp16_hesai/hesai_pandarxt32m";
+    LOCUS_REQUIRE_DATA(dir);
+    std::vector<locus::PointCloud> frames;
+    for (const auto& f : locus::listScanFiles(dataPath(dir), "pcd"))
+    {
+        frames.push_back(locus::readCloud(f, "pcd"));
+        locus::RangeFilter().filter(frames.back());
+    }
+    ASSERT_EQ(frames.size(), 5u);
+    std::size_t fewest = SIZE_MAX, most = 0;
+    for (const auto& c : frames)
+    {
+        fewest = std::min(fewest, c.size());
+        most = std::max(most, c.size());
+    }
+    EXPECT_GT(double(most) / double(fewest), 2.0) << "the frames are no longer partial sweeps";
+    for (const int nd : {3000, 10000})
+    {
+        locus::AdaptiveVoxelFilterParams p;
+        p.n_desired = nd;
+        locus::AdaptiveVoxelFilter vf(p);
+        locus::PointCloud out;
+        for (int t = 0; t < 20; t++)
+        {
+            const std::size_t n = vf.filter(frames[std::size_t(t) % frames.size()], out);
+            if (t < 10) continue;
+            EXPECT_NEAR(double(n), double(nd), 0.1 * nd)
+                << "N_desired " << nd << ", frame " << t << " (" << vf.lastPasses() << " passes)";
+        }
+    }
 }
