@@ -288,7 +288,8 @@ int run(int argc, char** argv)
                                       "1000,2000,3000,5000,10000", "LIST", cmd);
     TCLAP::ValueArg<std::string> dsArg("", "datasets", "sequences: udacity (HDL-64E), balm (OS0)",
                                        false, "udacity,balm", "LIST", cmd);
-    TCLAP::ValueArg<int> loopsArg("", "loops", "runs of each sequence, interleaved (per-scan minimum over them)",
+    TCLAP::ValueArg<int> loopsArg("", "loops",
+                                  "runs of each sequence, interleaved (per-scan minimum over them)",
                                   false, 1, "N", cmd);
     TCLAP::ValueArg<std::string> csvArg("", "csv", "per-scan rows of every run (CSV)", false, "",
                                         "FILE", cmd);

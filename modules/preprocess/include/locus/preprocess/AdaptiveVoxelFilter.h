@@ -19,7 +19,8 @@ struct AdaptiveVoxelFilterParams
     double gain = 0.5;
     /// Passes per scan: pass 1 uses the leaf from the previous scan; if its count is off by more
     /// than `tolerance`, the scan is filtered again with the updated leaf (up to max_passes).
-    int max_passes = 8;  ///< partial sweeps (Hesai XT32M: 13k-37k points) need 4 at N 3000, 8 at 10000
+    /// Partial sweeps (Hesai XT32M: 13k-37k points) need 4 passes at N_desired 3000, 8 at 10000.
+    int max_passes = 8;
     double tolerance = 0.1;  ///< relative count error that triggers a refinement pass
 };
 
