@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 
 #include "synthetic_scene.h"
@@ -268,4 +270,97 @@ TEST(Registration, RobustLossRejectsBiasedClutter)
     const double errRobust = (robust.T.translation() - s.T.translation()).norm();
     EXPECT_GT(errPlain, 0.01);
     EXPECT_LT(errRobust, 1e-3);
+}
+
+namespace
+{
+/// Exact nearest neighbour by brute force (first minimum in index order), and a record of the
+/// squared search radii registration asks for.
+class BruteForceTarget final : public locus::RegistrationTarget
+{
+   public:
+    explicit BruteForceTarget(const locus::PointCloud& c) : c_(c) {}
+    std::size_t size() const override { return c_.size(); }
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override
+    {
+        float best = std::nextafter(maxDist2, std::numeric_limits<float>::infinity());
+        bool found = false;
+        for (std::uint32_t i = 0; i < c_.size(); i++)
+        {
+            const float dx = q[0] - c_.x[i], dy = q[1] - c_.y[i], dz = q[2] - c_.z[i];
+            const float d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 < best)
+            {
+                best = d2;
+                idx = i;
+                found = true;
+            }
+        }
+        dist2 = best;
+        return found;
+    }
+    Eigen::Vector3d point(std::uint32_t i) const override { return c_.pointd(i); }
+    Eigen::Vector3d normal(std::uint32_t i) const override { return c_.normald(i); }
+
+   private:
+    const locus::PointCloud& c_;
+};
+
+/// A k-d tree target that counts the queries whose radius is below the correspondence gate.
+class CountingTarget final : public locus::RegistrationTarget
+{
+   public:
+    CountingTarget(const locus::PointCloud& c, float gate2) : tree_(c), gate2_(gate2) {}
+    std::size_t size() const override { return tree_.size(); }
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override
+    {
+        queries++;
+        if (maxDist2 < 0.5f * gate2_) bounded++;
+        return tree_.nearest(q, maxDist2, idx, dist2);
+    }
+    Eigen::Vector3d point(std::uint32_t i) const override { return tree_.point(i); }
+    Eigen::Vector3d normal(std::uint32_t i) const override { return tree_.normal(i); }
+    mutable std::size_t queries = 0, bounded = 0;  // single-threaded use only
+
+   private:
+    locus::CloudTarget tree_;
+    float gate2_;
+};
+}  // namespace
+
+TEST(Registration, BoundedCorrespondenceSearchGivesTheExactNearestNeighbours)
+{
+    // From the second outer iteration on, each point's k-d tree search is bounded by the distance
+    // to its previous match. That must not change any correspondence: the result must be
+    // bit-identical to registration against an exhaustive nearest-neighbour search, and the bound
+    // must actually be used (most searches far inside the gate).
+    Scene s;
+    std::mt19937 rng(11);
+    std::normal_distribution<float> noise(0.f, 0.01f);  // no exact distance ties
+    for (std::size_t i = 0; i < s.source.size(); i++)
+    {
+        s.source.x[i] += noise(rng);
+        s.source.y[i] += noise(rng);
+        s.source.z[i] += noise(rng);
+    }
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 1.0;
+    p.maxIterations = 30;
+    p.transformationEpsilon = 1e-6;
+    Registration reg(1);
+    CountingTarget tree(s.target, float(p.maxCorrespondenceDistance * p.maxCorrespondenceDistance));
+    BruteForceTarget brute(s.target);
+    const auto a = reg.align(s.source, tree, Eigen::Isometry3d::Identity(), p);
+    const auto b = reg.align(s.source, brute, Eigen::Isometry3d::Identity(), p);
+    ASSERT_TRUE(a.valid);
+    ASSERT_GE(a.iterations, 3);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.correspondences, b.correspondences);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) EXPECT_EQ(a.T.matrix()(i, j), b.T.matrix()(i, j));
+    EXPECT_EQ(a.finalCost, b.finalCost);
+    EXPECT_LT((a.T.translation() - s.T.translation()).norm(), 5e-3);
+    // all searches but the first iteration's are bounded by the previous match
+    EXPECT_GT(double(tree.bounded), 0.5 * double(tree.queries))
+        << tree.bounded << " of " << tree.queries;
 }
