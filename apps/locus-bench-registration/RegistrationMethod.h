@@ -65,8 +65,10 @@ std::unique_ptr<RegistrationMethod> makeOurs(OursVariant v, const PairInput& in,
 
 #ifdef LOCUS_BENCH_HAVE_PCL
 /// pcl::GeneralizedIterativeClosestPoint<PointXYZ, PointXYZ> with its defaults except the shared
-/// limits (single-threaded: PCL 1.13 GICP has no thread option).
-std::unique_ptr<RegistrationMethod> makePclGicp(const PairInput& in, const SharedLimits& lim);
+/// limits (single-threaded: PCL 1.13 GICP has no thread option). converged = true: transformation
+/// and rotation epsilons 1e-12 (an info row: where PCL's cost has its minimum).
+std::unique_ptr<RegistrationMethod> makePclGicp(const PairInput& in, const SharedLimits& lim,
+                                                bool converged = false);
 #endif
 
 #ifdef LOCUS_BENCH_HAVE_OPEN3D

@@ -385,7 +385,11 @@ int run(int argc, char** argv)
                 methods.push_back(
                     makeOurs(v, in, lim, th, epsArg.getValue(), solverArg.getValue()));
 #ifdef LOCUS_BENCH_HAVE_PCL
-            if (th == 1) methods.push_back(makePclGicp(in, lim));
+            if (th == 1)
+            {
+                methods.push_back(makePclGicp(in, lim));
+                methods.push_back(makePclGicp(in, lim, true));
+            }
 #endif
 #ifdef LOCUS_BENCH_HAVE_OPEN3D
             methods.push_back(makeOpen3dGicp(in, lim, th, false));
@@ -434,6 +438,9 @@ int run(int argc, char** argv)
         cmp.push_back({"vs pcl gicp (1 thr)", ours, "pcl gicp", th, 1, th == 1 ? 3.0 : 0});
         cmp.push_back(
             {"(+normals) vs pcl gicp (1 thr)", oursN, "pcl gicp", th, 1, th == 1 ? 3.0 : 0});
+        // PCL's default epsilons stop it after 2-5 iterations; run to its minimum it lands where
+        // ours does (info: the error of the same cost, not a speed target)
+        if (th == 1) cmp.push_back({"vs pcl gicp converged", ours, "pcl gicp converged", 1, 1, 0});
 #endif
 #ifdef LOCUS_BENCH_HAVE_OPEN3D
         cmp.push_back(
