@@ -118,6 +118,7 @@ std::vector<ScanRow> minOverLoops(const std::vector<std::vector<ScanRow>>& loops
 
 struct RunResult
 {
+    const Sequence* seq = nullptr;
     std::string dataset;
     int threads = 1, nDesired = 0, loops = 1;
     std::vector<std::vector<ScanRow>> loopRows;  // per loop, per scan
@@ -138,13 +139,14 @@ locus::OdometryParams withSettings(locus::OdometryParams p, int threads, int nDe
 }
 
 /// One more loop of `seq` with the run's settings: its per-scan rows are appended to r.loopRows.
-void runLoop(const Sequence& seq, const locus::OdometryParams& base, bool splitPass, RunResult& r)
+void runLoop(const locus::OdometryParams& base, bool splitPass, RunResult& r)
 {
+    const Sequence& seq = *r.seq;
     const locus::OdometryParams p = withSettings(base, r.threads, r.nDesired);
-    if (r.loopRows.empty()) r.loadBefore = loadAverage1();
+    const bool first = r.loopRows.empty();
+    if (first) r.loadBefore = loadAverage1();
     const double cpu0 = processCpuMs();
     const auto w0 = Clock::now();
-    const bool first = r.loopRows.empty();
     {
         locus::LidarOdometry odom(p);
         std::vector<ScanRow>& rows = r.loopRows.emplace_back();
@@ -184,8 +186,9 @@ void runLoop(const Sequence& seq, const locus::OdometryParams& base, bool splitP
 }
 
 /// After the last loop: per-scan minimum over the loops and APE of the first loop's trajectory.
-void finishRun(const Sequence& seq, RunResult& r)
+void finishRun(RunResult& r)
 {
+    const Sequence& seq = *r.seq;
     r.loops = int(r.loopRows.size());
     r.scans = minOverLoops(r.loopRows);
     if (!seq.groundTruth.empty())
@@ -348,21 +351,19 @@ int run(int argc, char** argv)
     // Loops are interleaved (every run once, then every run again, ...): the per-scan minimum
     // over the loops then comes from different minutes, so a burst of load on this shared machine
     // does not make one setting look slow.
-    std::vector<const Sequence*> runSeq;
     for (const Sequence& s : seqs)
         for (int n : nList)
             for (int th : threadCounts)
             {
                 RunResult& r = runs.emplace_back();
+                r.seq = &s;
                 r.dataset = s.name;
                 r.threads = th;
                 r.nDesired = n;
-                runSeq.push_back(&s);
             }
     for (int loop = 0; loop < loops; loop++)
-        for (std::size_t k = 0; k < runs.size(); k++)
-            runLoop(*runSeq[k], base, !noSplitArg.getValue(), runs[k]);
-    for (std::size_t k = 0; k < runs.size(); k++) finishRun(*runSeq[k], runs[k]);
+        for (RunResult& r : runs) runLoop(base, !noSplitArg.getValue(), r);
+    for (RunResult& r : runs) finishRun(r);
 
     if (csvArg.isSet())
     {

@@ -159,18 +159,19 @@ class RssSampler
         std::printf("soak: ms per scan max %.1f\n", msMax_);
         std::printf("soak: RSS %.1f MB at the start, %.1f MB end, %.1f MB max\n", rssStart, rssEnd,
                     std::max(rssMax_, rssEnd));
-        if (filledAt_ > 0)
+        if (filledAt_ > 0)  // then every sample list has at least the one taken at filledAt_
+        {
             std::printf(
                 "soak: RSS after the window filled (scan %zu): %.1f MB -> end %.1f MB: growth "
                 "%+.1f MB; slope %+.3f MB per 1000 scans (%+.2f MB per wall hour) over %zu "
                 "samples\n",
                 filledAt_, rssFilled_, rssEnd, rssEnd - rssFilled_, slope(sx_, sy_),
                 slope(sh_, sy_), sx_.size());
-        if (filledAt_ > 0)
             std::printf(
                 "soak: live heap after the window filled: %.1f MB -> end %.1f MB: slope "
                 "%+.3f MB per 1000 scans\n",
-                heapFilled_, sheap_.empty() ? heapFilled_ : sheap_.back(), slope(sx_, sheap_));
+                heapFilled_, sheap_.back(), slope(sx_, sheap_));
+        }
         else
             std::printf("soak: too short for the window to fill\n");
     }
@@ -179,10 +180,9 @@ class RssSampler
     std::size_t every_;
     std::FILE* csv_ = nullptr;
     std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
-    std::vector<double> sx_, sy_, sh_;
-    std::vector<double> sheap_;
-    double msWindow_ = 0, msWindowMax_ = 0, msMax_ = 0, rssFilled_ = 0, rssMax_ = 0;
-    double heapFilled_ = 0;
+    std::vector<double> sx_, sy_, sh_, sheap_;  // scans/1000, RSS, wall hours, live heap
+    double msWindow_ = 0, msWindowMax_ = 0, msMax_ = 0, rssFilled_ = 0, rssMax_ = 0,
+           heapFilled_ = 0;
     std::size_t filledAt_ = 0;
 };
 
