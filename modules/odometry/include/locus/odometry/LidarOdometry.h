@@ -4,6 +4,7 @@
 #include <locus/maps/LocalMap.h>
 #include <locus/odometry/MotionModel.h>
 #include <locus/odometry/OdometryParams.h>
+#include <locus/odometry/ScanStats.h>
 #include <locus/odometry/SensorPriors.h>
 #include <locus/preprocess/BodyFilter.h>
 #include <locus/preprocess/CloudMerger.h>
@@ -22,37 +23,6 @@
 
 namespace locus
 {
-/// Per-scan record: the paper's timings (callback, scan-to-scan, scan-to-submap) and the filter,
-/// registration and degeneracy figures. One row of the stats CSV.
-struct ScanStats
-{
-    std::size_t index = 0;           ///< scan counter (0-based, every point-cloud observation)
-    double stamp = 0;                ///< s
-    std::size_t pointsIn = 0;        ///< raw points in the observation
-    std::size_t pointsFiltered = 0;  ///< after range + adaptive voxel filter
-    double leafSize = 0;             ///< m
-    double msPreprocess = 0, msScanToScan = 0, msScanToMap = 0, msMapUpdate = 0, msTotal = 0;
-    /// CPU time of the calling thread for this scan (ms): robust to a loaded machine, excludes
-    /// worker threads (equal to the work with threads = 1, but for the background map rebuild).
-    double cpuMs = 0;
-    int s2sIterations = 0, s2mIterations = 0;
-    double s2sCost = 0, s2mCost = 0;
-    double s2mInlierRatio = 0;
-    /// Degeneracy: lambda_max / lambda_min of the target-normal scatter at the scan-to-map solution
-    double conditionNumber = 0;
-    int degenerateDirections = 0;  ///< translation directions taken from the prior (tunnels)
-    std::string prior = "none";    ///< prior source: odometry | imu | constant_velocity | none
-    std::size_t lidars = 0;        ///< lidars merged into this scan
-    bool deskewed = false;         ///< motion distortion corrected
-    bool keyframe = false;
-    bool recovered = false;  ///< the multi-hypothesis recovery replaced the first result
-    int hypotheses = 0;      ///< registrations tried by the recovery
-    bool s2sRejected = false, s2mRejected = false;  ///< a stage result was over its thresholds
-    bool skipped = false;
-    std::string skipReason;
-    std::size_t mapPoints = 0;
-};
-
 /// The LOCUS 2.0 lidar odometry as a library class. Feed it MRPT observations one at a time, in
 /// timestamp order (any thread; calls are serialised internally):
 ///  - point clouds (CObservationPointCloud, CObservationVelodyneScan, CObservation3DRangeScan,

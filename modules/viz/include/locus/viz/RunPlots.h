@@ -3,7 +3,7 @@
 // truth), APE over time, per-scan timings and points after the adaptive filter (LOCUS 2.0,
 // Fig. 3/4 style).
 #include <locus/eval/Evaluate.h>
-#include <locus/odometry/LidarOdometry.h>
+#include <locus/odometry/ScanStats.h>
 #include <locus/viz/TrajectoryLayer.h>
 
 #include <string>

@@ -5,7 +5,7 @@
 #include <locus/common/PointCloud.h>
 #include <locus/common/Trajectory.h>
 #include <locus/eval/Evaluate.h>
-#include <locus/odometry/LidarOdometry.h>
+#include <locus/odometry/ScanStats.h>
 #include <locus/viz/Snapshot.h>
 
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
 // Reader of the per-scan stats CSV written by locus-odometry --out-stats (one ScanStats per row).
-#include <locus/odometry/LidarOdometry.h>
+#include <locus/odometry/ScanStats.h>
 
 #include <string>
 #include <vector>
