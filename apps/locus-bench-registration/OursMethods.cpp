@@ -100,7 +100,9 @@ class OursMethod final : public RegistrationMethod
             tgtCovs_ = {};
             srcCovs = &srcCovs_;
         }
-        const RegistrationResult r = reg_.align(*src, target_, in_.guess, params_, srcCovs);
+        const RegistrationResult r =
+            srcCovs ? reg_.align(RegistrationSource(*src, *srcCovs), target_, in_.guess, params_)
+                    : reg_.align(*src, target_, in_.guess, params_);
         MethodRun out;
         out.T = r.T;
         out.iterations = r.iterations;

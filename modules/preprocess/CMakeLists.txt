@@ -4,4 +4,5 @@
 locus_add_module(NAME preprocess
   SOURCES src/RangeFilter.cpp src/AdaptiveVoxelFilter.cpp src/NormalEstimator.cpp
           src/ObservationProcessor.cpp src/BodyFilter.cpp src/CloudMerger.cpp src/MotionCompensation.cpp
+          src/ScanAssembler.cpp
   DEPENDS locus::common mrpt::maps mrpt::obs Eigen3::Eigen nanoflann::nanoflann Threads::Threads)

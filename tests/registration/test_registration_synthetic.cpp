@@ -67,8 +67,10 @@ TEST_P(RegistrationSynthetic, RecoversKnownTransformTo1e4)
     p.maxIterations = 50;
     p.transformationEpsilon = 1e-7;
     Registration reg(1);
-    const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), p,
-                             covs.empty() ? nullptr : &covs);
+    const locus::RegistrationSource source = covs.empty()
+                                                 ? locus::RegistrationSource(s.source)
+                                                 : locus::RegistrationSource(s.source, covs);
+    const auto r = reg.align(source, target, Eigen::Isometry3d::Identity(), p);
     ASSERT_TRUE(r.valid);
     EXPECT_TRUE(r.converged);
     EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-4)
@@ -153,12 +155,10 @@ TEST(Registration, MotionPriorHoldsOnlyTheWeakDirection)
     Eigen::Isometry3d prior = T;
     prior.translation() += Eigen::Vector3d(0.1, 0.03, 0.0);
     RegistrationParams p;
-    p.hasPrior = true;
-    p.prior = prior;
-    p.priorSigmaTranslation = 0.01;
-    p.priorSigmaRotation = 0.005;
+    locus::RegistrationPriors priors;
+    priors.motion = locus::PosePrior{prior, 0.01, 0.005};
     Registration reg(1);
-    const auto r = reg.align(source, target, prior, p);
+    const auto r = reg.align(source, target, prior, p, priors);
     ASSERT_TRUE(r.valid);
     EXPECT_NEAR(r.T.translation().x(), prior.translation().x(), 0.02);  // weak: the prior's
     EXPECT_NEAR(r.T.translation().y(), T.translation().y(), 0.003);     // strong: the lidar's
@@ -169,9 +169,8 @@ TEST(Registration, MotionPriorHoldsOnlyTheWeakDirection)
     EXPECT_LT(r.covariance(1, 1), 0.1 * r.covariance(0, 0));
 
     // A prior that is very loose changes nothing in the constrained directions.
-    p.priorSigmaTranslation = 1e3;
-    p.priorSigmaRotation = 1e3;
-    const auto loose = reg.align(source, target, prior, p);
+    priors.motion = locus::PosePrior{prior, 1e3, 1e3};
+    const auto loose = reg.align(source, target, prior, p, priors);
     EXPECT_NEAR(loose.T.translation().y(), T.translation().y(), 0.003);
 }
 
@@ -210,11 +209,11 @@ TEST(Registration, GravityPriorFixesRollInACircularTube)
     ASSERT_TRUE(free.valid);
     EXPECT_GT(rotErrDeg(free.T, T), 2.0);  // the geometry alone leaves the roll where it started
 
-    p.hasGravity = true;
-    p.upTarget = Eigen::Vector3d::UnitZ();
-    p.upSource = T.linear().transpose() * Eigen::Vector3d::UnitZ();  // what the IMU measures
-    p.gravitySigma = 0.005;
-    const auto r = reg.align(source, target, Eigen::Isometry3d::Identity(), p);
+    locus::RegistrationPriors priors;
+    priors.gravity = locus::GravityPrior{Eigen::Vector3d::UnitZ(),
+                                         T.linear().transpose() * Eigen::Vector3d::UnitZ(),  // IMU
+                                         0.005};
+    const auto r = reg.align(source, target, Eigen::Isometry3d::Identity(), p, priors);
     ASSERT_TRUE(r.valid);
     EXPECT_LT(rotErrDeg(r.T, T), 0.1);
     EXPECT_LT(rotErrDeg(r.T, T), 0.3 * rotErrDeg(free.T, T));

@@ -1,5 +1,7 @@
 #include <ceres/ceres.h>
 #include <locus/common/Error.h>
+#include <locus/common/KdTree.h>
+#include <locus/preprocess/NormalEstimator.h>
 #include <locus/registration/GicpCovariance.h>
 #include <locus/registration/Registration.h>
 #include <locus/registration/Se3Manifold.h>
@@ -253,8 +255,102 @@ bool nearestFrom(const RegistrationTarget& target, const float* q, float maxD2, 
     return true;
 }
 
+/// One call's inputs, as the steps below read them.
+struct AlignInputs
+{
+    const PointCloud& source;
+    const std::vector<Eigen::Matrix3d>* sourceCovariances;  // ClassicGicp only
+    const RegistrationTarget& target;
+    const RegistrationParams& p;
+};
+
+/// The Ceres problem's extra residual blocks for the priors (owned here, not by the problem).
+struct PriorCosts
+{
+    std::unique_ptr<ceres::CostFunction> motion, gravity;
+
+    PriorCosts(const RegistrationPriors& priors)
+    {
+        if (priors.motion && priors.motion->sigmaTranslation > 0 &&
+            priors.motion->sigmaRotation > 0)
+        {
+            const PosePrior& m = *priors.motion;
+            motion.reset(new ceres::AutoDiffCostFunction<MotionPriorResidual, 6, 7>(
+                new MotionPriorResidual{m.pose.translation(), Eigen::Quaterniond(m.pose.linear()),
+                                        1.0 / m.sigmaTranslation, 1.0 / m.sigmaRotation}));
+        }
+        if (priors.gravity && priors.gravity->sigma > 0)
+            gravity.reset(
+                new ceres::AutoDiffCostFunction<GravityResidual, 3, 7>(new GravityResidual{
+                    priors.gravity->upTarget.normalized(), priors.gravity->upSource.normalized(),
+                    1.0 / priors.gravity->sigma}));
+    }
+};
+
+double elapsedMsSince(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
+RegistrationSource::RegistrationSource(const PointCloud& cloud,
+                                       std::vector<Eigen::Matrix3d> covariances)
+    : cloud_(&cloud), covariances_(std::move(covariances)), haveCovariances_(true)
+{
+    if (covariances_.size() != cloud.size())
+        throw Error("RegistrationSource: " + std::to_string(covariances_.size()) +
+                    " covariances for " + std::to_string(cloud.size()) + " points");
+}
+
+const std::vector<Eigen::Matrix3d>& RegistrationSource::covariances(int k, double eps,
+                                                                    int threads) const
+{
+    if (!haveCovariances_)
+    {
+        if (!cloud_->empty())
+        {
+            KdTree tree(cloud_);
+            computeNeighbourhoodCovariances(*cloud_, tree, k, covariances_, threads);
+            for (auto& C : covariances_) C = regularizeCovariance(C, eps);
+        }
+        haveCovariances_ = true;
+    }
+    return covariances_;
+}
+
+std::vector<Eigen::Matrix3d> RegistrationSource::releaseCovariances()
+{
+    haveCovariances_ = false;
+    return std::move(covariances_);
+}
+
+std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCovariances(
+    const std::shared_ptr<const RegistrationTarget>& target, int k, double eps, int threads)
+{
+    if (target.get() == base_.get() && withCovariances_) return withCovariances_;
+    base_ = target;
+    const PointCloud* cloud = target ? target->pointCloud() : nullptr;
+    if (!cloud)
+    {
+        withCovariances_ = target;  // covariances from the normals
+        return target;
+    }
+    std::vector<Eigen::Matrix3d> covs;
+    if (!cloud->empty())
+    {
+        KdTree tree(cloud);
+        computeNeighbourhoodCovariances(*cloud, tree, k, covs, threads);
+        for (auto& C : covs) C = regularizeCovariance(C, eps);
+    }
+    withCovariances_ = std::make_shared<TargetWithCovariances>(target, std::move(covs));
+    return withCovariances_;
+}
+
+/// The steps of one registration (Segal et al. 2009 with the LOCUS 2.0 covariances): associate
+/// (correspondences and their frozen information matrices), accumulate (the exact quadratic
+/// form), solve (Ceres on SE(3) with the priors), summarize (cost, Hessian, degeneracy,
+/// covariance at the solution). Buffers are kept across calls.
 struct Registration::Impl
 {
     std::vector<std::int32_t> corr;  // per source point: target index or -1
@@ -263,207 +359,141 @@ struct Registration::Impl
     std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
     QuadraticGicpCost cost;
     Se3Manifold manifold;
+
+    bool associate(const AlignInputs& in, const Eigen::Isometry3d& T, bool warm, ThreadPool& pool,
+                   RegistrationResult& res);
+    void matchOne(const AlignInputs& in, std::size_t i, const Eigen::Matrix3d& R,
+                  const Eigen::Vector3d& pa, std::uint32_t idx);
+    /// One Levenberg-Marquardt solve of the frozen problem from T; returns the new pose.
+    Eigen::Isometry3d solve(const Eigen::Isometry3d& T, const PriorCosts& priors,
+                            const ceres::Solver::Options& opts);
+    void summarize(const AlignInputs& in, const RegistrationPriors& priors,
+                   RegistrationResult& res) const;
 };
 
-Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>()) {}
-Registration::~Registration() = default;
-
-RegistrationResult Registration::align(const PointCloud& source, const RegistrationTarget& target,
-                                       const Eigen::Isometry3d& guess, const RegistrationParams& p,
-                                       const std::vector<Eigen::Matrix3d>* sourceCovs)
+void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Eigen::Matrix3d& R,
+                                  const Eigen::Vector3d& pa, std::uint32_t idx)
 {
-    const auto t0 = std::chrono::steady_clock::now();
-    RegistrationResult res;
-    res.T = guess;
-    const std::size_t n = source.size();
-    if (p.residual != ResidualType::PointToPlane && !source.hasNormals() &&
-        p.residual == ResidualType::NormalGicp)
-        throw Error("Registration: NormalGicp needs source normals");
-    if (p.residual == ResidualType::ClassicGicp && (!sourceCovs || sourceCovs->size() != n))
-        throw Error("Registration: ClassicGicp needs one covariance per source point");
-    if (n == 0 || target.size() == 0) return res;
-
-    auto& corr = impl_->corr;
-    auto& perPoint = impl_->perPoint;
-    auto& matches = impl_->matches;
-    corr.resize(n);
-    perPoint.resize(n);
-
-    const float maxD2 =
-        static_cast<float>(p.maxCorrespondenceDistance * p.maxCorrespondenceDistance);
-    const double eps = p.covarianceEpsilon;
-    Eigen::Isometry3d T = guess;
-    double x[7];
-
-    // Finds correspondences for pose T and freezes the whitening of each (GICP: M_i uses R of T).
-    // From the second call on, each point's search starts bounded by its previous match.
-    bool warm = false;
-    auto associate = [&](const Eigen::Isometry3d& Tc)
+    const RegistrationParams& p = in.p;
+    Match& m = perPoint[i];
+    m.a = in.source.pointd(i);
+    m.b = in.target.point(idx);
+    if (p.residual == ResidualType::PointToPlane)
     {
-        const Eigen::Matrix3d R = Tc.linear();
-        const Eigen::Vector3d tt = Tc.translation();
-        pool_.parallelFor(n,
-                          [&](std::size_t b, std::size_t e)
-                          {
-                              for (std::size_t i = b; i < e; i++)
-                              {
-                                  const Eigen::Vector3d a = source.pointd(i);
-                                  const Eigen::Vector3d pa = R * a + tt;
-                                  const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
-                                  std::uint32_t idx;
-                                  float d2;
-                                  if (!nearestFrom(target, q, maxD2, warm ? corr[i] : -1, idx, d2))
-                                  {
-                                      corr[i] = -1;
-                                      continue;
-                                  }
-                                  Match& m = perPoint[i];
-                                  m.a = a;
-                                  m.b = target.point(idx);
-                                  if (p.residual == ResidualType::PointToPlane)
-                                  {
-                                      const Eigen::Vector3d nb = target.normal(idx);
-                                      m.M = nb * nb.transpose();
-                                  }
-                                  else
-                                  {
-                                      Eigen::Matrix3d Ca, Cb;
-                                      if (p.residual == ResidualType::NormalGicp)
-                                      {
-                                          Ca = covarianceFromNormal(source.normald(i), eps);
-                                          Cb = covarianceFromNormal(target.normal(idx), eps);
-                                      }
-                                      else
-                                      {
-                                          Ca = (*sourceCovs)[i];
-                                          const Eigen::Matrix3d* cb = target.covariance(idx);
-                                          Cb = cb ? *cb
-                                                  : covarianceFromNormal(target.normal(idx), eps);
-                                      }
-                                      // S is symmetric positive definite (eps > 0): closed-form 3x3
-                                      // inverse.
-                                      const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
-                                      m.M = S.inverse();
-                                  }
-                                  if (p.robustLoss != RobustLoss::None)
-                                  {
-                                      const Eigen::Vector3d r = m.b - pa;
-                                      const double e2 = r.dot(m.M * r);
-                                      m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
-                                  }
-                                  corr[i] = static_cast<std::int32_t>(idx);
-                              }
-                          });
-        warm = true;
-        matches.clear();
-        double sumDist = 0;
-        for (std::size_t i = 0; i < n; i++)
-            if (corr[i] >= 0)
-            {
-                matches.push_back(perPoint[i]);
-                sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
-            }
-        res.correspondences = matches.size();
-        res.meanDistance = matches.empty() ? 0.0 : sumDist / matches.size();
-        return matches.size() >= static_cast<std::size_t>(std::max(p.minCorrespondences, 6));
-    };
-
-    ceres::Solver::Options opts;
-    opts.linear_solver_type = ceres::DENSE_QR;
-    opts.function_tolerance = 1e-12;
-    opts.parameter_tolerance = 1e-12;
-    opts.max_num_iterations = p.solverIterations;
-    opts.logging_type = ceres::SILENT;
-    opts.minimizer_progress_to_stdout = false;
-    opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
-
-    const bool withPrior = p.hasPrior && p.priorSigmaTranslation > 0 && p.priorSigmaRotation > 0;
-    std::unique_ptr<ceres::CostFunction> priorCost;
-    if (withPrior)
-    {
-        auto* f =
-            new MotionPriorResidual{p.prior.translation(), Eigen::Quaterniond(p.prior.linear()),
-                                    1.0 / p.priorSigmaTranslation, 1.0 / p.priorSigmaRotation};
-        priorCost.reset(new ceres::AutoDiffCostFunction<MotionPriorResidual, 6, 7>(f));
+        const Eigen::Vector3d nb = in.target.normal(idx);
+        m.M = nb * nb.transpose();
     }
-
-    std::unique_ptr<ceres::CostFunction> gravityCost;
-    if (p.hasGravity && p.gravitySigma > 0)
-        gravityCost.reset(
-            new ceres::AutoDiffCostFunction<GravityResidual, 3, 7>(new GravityResidual{
-                p.upTarget.normalized(), p.upSource.normalized(), 1.0 / p.gravitySigma}));
-
-    for (int it = 0; it < p.maxIterations; it++)
+    else
     {
-        if (!associate(T)) break;
-        res.valid = true;
-        Mat13 Q;
-        accumulateQuadraticForm(matches, pool_, impl_->partial, Q);
-        // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
-        Eigen::SelfAdjointEigenSolver<Mat13> esQ(Q);
-        impl_->cost.U = esQ.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
-                        esQ.eigenvectors().transpose();
-        const Eigen::Quaterniond q(T.linear());
-        x[0] = T.translation().x();
-        x[1] = T.translation().y();
-        x[2] = T.translation().z();
-        x[3] = q.x();
-        x[4] = q.y();
-        x[5] = q.z();
-        x[6] = q.w();
-        ceres::Problem::Options po;
-        po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-        po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-        po.enable_fast_removal = false;
-        ceres::Problem problem(po);
-        problem.AddResidualBlock(&impl_->cost, nullptr, x);
-        if (priorCost) problem.AddResidualBlock(priorCost.get(), nullptr, x);
-        if (gravityCost) problem.AddResidualBlock(gravityCost.get(), nullptr, x);
-        problem.SetManifold(x, &impl_->manifold);
-        ceres::Solver::Summary summary;
-        ceres::Solve(opts, &problem, &summary);
-
-        Eigen::Isometry3d Tn = Eigen::Isometry3d::Identity();
-        Tn.linear() = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized().toRotationMatrix();
-        Tn.translation() = Eigen::Vector3d(x[0], x[1], x[2]);
-        const Eigen::Isometry3d step = T.inverse() * Tn;
-        T = Tn;
-        res.iterations = it + 1;
-        if (step.translation().norm() < p.transformationEpsilon &&
-            rotationAngle(step.linear()) < p.transformationEpsilon)
+        const double eps = p.covarianceEpsilon;
+        Eigen::Matrix3d Ca, Cb;
+        if (p.residual == ResidualType::NormalGicp)
         {
-            res.converged = true;
-            break;
+            Ca = covarianceFromNormal(in.source.normald(i), eps);
+            Cb = covarianceFromNormal(in.target.normal(idx), eps);
         }
+        else
+        {
+            Ca = (*in.sourceCovariances)[i];
+            const Eigen::Matrix3d* cb = in.target.covariance(idx);
+            Cb = cb ? *cb : covarianceFromNormal(in.target.normal(idx), eps);
+        }
+        // S is symmetric positive definite (eps > 0): closed-form 3x3 inverse.
+        const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
+        m.M = S.inverse();
     }
-    res.T = T;
-    if (!res.valid)
+    if (p.robustLoss != RobustLoss::None)
     {
-        res.elapsedMs =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
-        return res;
+        const Eigen::Vector3d r = m.b - pa;
+        const double e2 = r.dot(m.M * r);
+        m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
     }
+}
 
-    // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
-    // was below transformation_epsilon, so the correspondences of the last iteration (found one
-    // step earlier) are kept instead of searching again; otherwise associate at the final pose.
-    if (!res.converged && !associate(T))
-    {
-        res.valid = false;
-        res.elapsedMs =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
-        return res;
-    }
+bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3d& T, bool warm,
+                                   ThreadPool& pool, RegistrationResult& res)
+{
+    // Correspondences for pose T with the whitening of each frozen (GICP: M_i uses R of T). When
+    // warm, each point's search starts bounded by its previous match.
+    const std::size_t n = in.source.size();
+    const float maxD2 =
+        static_cast<float>(in.p.maxCorrespondenceDistance * in.p.maxCorrespondenceDistance);
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d tt = T.translation();
+    pool.parallelFor(n,
+                     [&](std::size_t b, std::size_t e)
+                     {
+                         for (std::size_t i = b; i < e; i++)
+                         {
+                             const Eigen::Vector3d pa = R * in.source.pointd(i) + tt;
+                             const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
+                             std::uint32_t idx;
+                             float d2;
+                             if (!nearestFrom(in.target, q, maxD2, warm ? corr[i] : -1, idx, d2))
+                             {
+                                 corr[i] = -1;
+                                 continue;
+                             }
+                             matchOne(in, i, R, pa, idx);
+                             corr[i] = static_cast<std::int32_t>(idx);
+                         }
+                     });
+    matches.clear();
+    double sumDist = 0;
+    for (std::size_t i = 0; i < n; i++)
+        if (corr[i] >= 0)
+        {
+            matches.push_back(perPoint[i]);
+            sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
+        }
+    res.correspondences = matches.size();
+    res.meanDistance = matches.empty() ? 0.0 : sumDist / matches.size();
+    return matches.size() >= static_cast<std::size_t>(std::max(in.p.minCorrespondences, 6));
+}
+
+Eigen::Isometry3d Registration::Impl::solve(const Eigen::Isometry3d& T, const PriorCosts& priors,
+                                            const ceres::Solver::Options& opts)
+{
+    double x[7];
+    const Eigen::Quaterniond q(T.linear());
+    x[0] = T.translation().x();
+    x[1] = T.translation().y();
+    x[2] = T.translation().z();
+    x[3] = q.x();
+    x[4] = q.y();
+    x[5] = q.z();
+    x[6] = q.w();
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.enable_fast_removal = false;
+    ceres::Problem problem(po);
+    problem.AddResidualBlock(&cost, nullptr, x);
+    if (priors.motion) problem.AddResidualBlock(priors.motion.get(), nullptr, x);
+    if (priors.gravity) problem.AddResidualBlock(priors.gravity.get(), nullptr, x);
+    problem.SetManifold(x, &manifold);
+    ceres::Solver::Summary summary;
+    ceres::Solve(opts, &problem, &summary);
+
+    Eigen::Isometry3d Tn = Eigen::Isometry3d::Identity();
+    Tn.linear() = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized().toRotationMatrix();
+    Tn.translation() = Eigen::Vector3d(x[0], x[1], x[2]);
+    return Tn;
+}
+
+void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPriors& priors,
+                                   RegistrationResult& res) const
+{
+    const RegistrationParams& p = in.p;
+    const std::size_t n = in.source.size();
+    const Eigen::Matrix3d R = res.T.linear();
+    const Eigen::Vector3d tt = res.T.translation();
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
-            const Eigen::Vector3d nb = target.normal(static_cast<std::uint32_t>(corr[i]));
+            const Eigen::Vector3d nb = in.target.normal(static_cast<std::uint32_t>(corr[i]));
             scatter.noalias() += nb * nb.transpose();
         }
     double sumE2 = 0, sumDist = 0;
@@ -505,17 +535,85 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     // first order its Jacobian in the tangent [rho, phi] is diag(I / sigma_t, R_p^T / sigma_r)).
     // Without it, the Hessian is scaled by the residual variance.
     Eigen::Matrix<double, 6, 6> Hpost = H / sigma2;
+    const bool withPrior =
+        priors.motion && priors.motion->sigmaTranslation > 0 && priors.motion->sigmaRotation > 0;
     if (withPrior)
     {
+        const double st = priors.motion->sigmaTranslation, sr = priors.motion->sigmaRotation;
         Hpost = H;
-        Hpost.topLeftCorner<3, 3>() +=
-            Eigen::Matrix3d::Identity() / (p.priorSigmaTranslation * p.priorSigmaTranslation);
-        Hpost.bottomRightCorner<3, 3>() +=
-            Eigen::Matrix3d::Identity() / (p.priorSigmaRotation * p.priorSigmaRotation);
+        Hpost.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() / (st * st);
+        Hpost.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity() / (sr * sr);
     }
     res.covariance = Hpost.completeOrthogonalDecomposition().pseudoInverse();
-    res.elapsedMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>()) {}
+Registration::~Registration() = default;
+
+RegistrationResult Registration::align(const RegistrationSource& source,
+                                       const RegistrationTarget& target,
+                                       const Eigen::Isometry3d& guess, const RegistrationParams& p,
+                                       const RegistrationPriors& priors)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    RegistrationResult res;
+    res.T = guess;
+    const PointCloud& cloud = source.cloud();
+    const std::size_t n = cloud.size();
+    if (p.residual == ResidualType::NormalGicp && !cloud.hasNormals())
+        throw Error("Registration: NormalGicp needs source normals");
+    const std::vector<Eigen::Matrix3d>* covs = nullptr;
+    if (p.residual == ResidualType::ClassicGicp)
+    {
+        covs = &source.covariances(p.classicNeighbours, p.covarianceEpsilon, pool_.threads());
+        if (covs->size() != n)
+            throw Error("Registration: ClassicGicp needs one covariance per source point");
+    }
+    if (n == 0 || target.size() == 0) return res;
+    impl_->corr.resize(n);
+    impl_->perPoint.resize(n);
+    const AlignInputs in{cloud, covs, target, p};
+
+    ceres::Solver::Options opts;
+    opts.linear_solver_type = ceres::DENSE_QR;
+    opts.function_tolerance = 1e-12;
+    opts.parameter_tolerance = 1e-12;
+    opts.max_num_iterations = p.solverIterations;
+    opts.logging_type = ceres::SILENT;
+    opts.minimizer_progress_to_stdout = false;
+    opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
+    const PriorCosts priorCosts(priors);
+
+    Eigen::Isometry3d T = guess;
+    for (int it = 0; it < p.maxIterations; it++)
+    {
+        if (!impl_->associate(in, T, it > 0, pool_, res)) break;
+        res.valid = true;
+        Mat13 Q;
+        accumulateQuadraticForm(impl_->matches, pool_, impl_->partial, Q);
+        // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
+        Eigen::SelfAdjointEigenSolver<Mat13> esQ(Q);
+        impl_->cost.U = esQ.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+                        esQ.eigenvectors().transpose();
+        const Eigen::Isometry3d Tn = impl_->solve(T, priorCosts, opts);
+        const Eigen::Isometry3d step = T.inverse() * Tn;
+        T = Tn;
+        res.iterations = it + 1;
+        if (step.translation().norm() < p.transformationEpsilon &&
+            rotationAngle(step.linear()) < p.transformationEpsilon)
+        {
+            res.converged = true;
+            break;
+        }
+    }
+    res.T = T;
+    // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
+    // was below transformation_epsilon, so the correspondences of the last iteration (found one
+    // step earlier) are kept instead of searching again; otherwise associate at the final pose.
+    if (res.valid && !res.converged && !impl_->associate(in, T, true, pool_, res))
+        res.valid = false;
+    if (res.valid) impl_->summarize(in, priors, res);
+    res.elapsedMs = elapsedMsSince(t0);
     return res;
 }
 

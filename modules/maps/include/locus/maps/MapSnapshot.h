@@ -35,6 +35,7 @@ class MapSnapshot final : public RegistrationTarget
     std::size_t radius(const float* q, float radius, std::vector<MapNeighbor>& out) const;
 
     const PointCloud& cloud() const { return cloud_; }
+    const PointCloud* pointCloud() const override { return &cloud_; }
     /// Heap bytes: point/normal capacities plus the k-d tree (its index array and node pool).
     MapMemory memory() const;
 

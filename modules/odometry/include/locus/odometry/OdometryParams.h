@@ -4,6 +4,7 @@
 #include <locus/preprocess/BodyFilter.h>
 #include <locus/preprocess/CloudMerger.h>
 #include <locus/preprocess/ObservationProcessor.h>
+#include <locus/preprocess/ScanAssembler.h>
 #include <locus/registration/Registration.h>
 
 #include <string>
@@ -57,13 +58,6 @@ struct DegeneracyParams
 {
     bool enabled = true;
     double conditionThreshold = 10.0;
-};
-
-/// Motion-distortion correction of clouds with per-point time.
-struct DeskewParams
-{
-    bool enabled = true;
-    int bins = 256;  ///< motion samples over a sweep
 };
 
 struct OdometryParams

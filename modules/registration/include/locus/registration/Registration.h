@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,7 @@ enum class RobustLoss
 RobustLoss robustLossFromString(
     const std::string& s);  ///< "none" | "huber" | "cauchy" | "geman_mcclure"
 
-/// Parameters of one ICP-like registration (defaults: the original's scan-to-scan step).
+/// Settings of one ICP-like registration (defaults: the original's scan-to-scan step).
 struct RegistrationParams
 {
     ResidualType residual = ResidualType::NormalGicp;
@@ -42,23 +43,76 @@ struct RegistrationParams
     RobustLoss robustLoss = RobustLoss::None;
     double robustScale = 1.0;  ///< in units of the whitened residual
     int minCorrespondences = 20;
-    /// Motion prior as a soft constraint (maximum a posteriori instead of pure registration):
-    /// adds |t - t_prior|^2 / sigma_t^2 + |2 vec(q_prior^-1 q)|^2 / sigma_r^2 to the cost. Where
-    /// the geometry constrains the pose (Hessian >> 1/sigma^2) the lidar decides; along weak
-    /// directions (tunnel axis, and the yaw coupled to it in bends) the prior holds the pose
-    /// instead of letting it slide. Off when hasPrior is false or a sigma is <= 0.
-    bool hasPrior = false;
-    Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();  ///< T_target_source prior
-    double priorSigmaTranslation = 0;                         ///< m
-    double priorSigmaRotation = 0;                            ///< rad
-    /// Gravity prior (IMU roll/pitch): the unit "up" direction known in the target frame
-    /// (upTarget) and measured in the source frame (upSource) must agree, R^T upTarget = upSource,
-    /// with sigma gravitySigma (rad). Pins roll and pitch where the geometry leaves them weak
-    /// (circular tunnels). Off when hasGravity is false or gravitySigma <= 0.
-    bool hasGravity = false;
+    /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
+    int classicNeighbours = 20;
+};
+
+/// Soft motion prior (maximum a posteriori instead of pure registration): adds
+/// |t - t_prior|^2 / sigma_t^2 + |2 vec(q_prior^-1 q)|^2 / sigma_r^2 to the cost. Where the
+/// geometry constrains the pose (Hessian >> 1/sigma^2) the lidar decides; along weak directions
+/// (tunnel axis, and the yaw coupled to it in bends) the prior holds the pose instead of letting it
+/// slide. Ignored when a sigma is <= 0.
+struct PosePrior
+{
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< T_target_source prior
+    double sigmaTranslation = 0;                             ///< m
+    double sigmaRotation = 0;                                ///< rad
+};
+
+/// Gravity prior (IMU roll/pitch): the unit "up" direction known in the target frame (upTarget)
+/// and measured in the source frame (upSource) must agree, R^T upTarget = upSource, with sigma
+/// (rad). Pins roll and pitch where the geometry leaves them weak (circular tunnels). Ignored when
+/// sigma <= 0.
+struct GravityPrior
+{
     Eigen::Vector3d upTarget = Eigen::Vector3d::UnitZ();
     Eigen::Vector3d upSource = Eigen::Vector3d::UnitZ();
-    double gravitySigma = 0;  ///< rad
+    double sigma = 0;  ///< rad
+};
+
+/// The optional priors of one registration call (inputs of that call, not settings).
+struct RegistrationPriors
+{
+    std::optional<PosePrior> motion;
+    std::optional<GravityPrior> gravity;
+};
+
+/// A source scan as registration reads it: points with normals and, for classic GICP (Segal et
+/// al.), one covariance per point from its k nearest neighbours — computed on first use and kept,
+/// so the stages and hypotheses that register the same scan share them (what GICP-from-normals
+/// avoids altogether, LOCUS 2.0 Sec. III-B). Implicitly built from a cloud for one-off calls.
+class RegistrationSource
+{
+   public:
+    RegistrationSource(const PointCloud& cloud) : cloud_(&cloud) {}  // NOLINT: implicit on purpose
+    /// With covariances given by the caller (one per point; e.g. exact ones in tests).
+    RegistrationSource(const PointCloud& cloud, std::vector<Eigen::Matrix3d> covariances);
+    const PointCloud& cloud() const { return *cloud_; }
+    /// The classic-GICP covariances: computed from `k` neighbours and regularised to (eps, 1, 1)
+    /// the first time, then the same vector (whatever k and eps of later calls).
+    const std::vector<Eigen::Matrix3d>& covariances(int k, double eps, int threads) const;
+    bool hasCovariances() const { return haveCovariances_; }
+    /// Hands the covariances over (e.g. to the scan-to-scan target of the next scan).
+    std::vector<Eigen::Matrix3d> releaseCovariances();
+
+   private:
+    const PointCloud* cloud_;
+    mutable std::vector<Eigen::Matrix3d> covariances_;
+    mutable bool haveCovariances_ = false;
+};
+
+/// Classic GICP against a target that changes (a map snapshot): the covariances of the target's
+/// points from their neighbourhoods in the target, recomputed only when the target object changes
+/// (as a GICP whose target is replaced does). Targets that do not expose their cloud keep the
+/// covariances from their normals.
+class NeighbourhoodCovarianceCache
+{
+   public:
+    std::shared_ptr<const RegistrationTarget> withCovariances(
+        const std::shared_ptr<const RegistrationTarget>& target, int k, double eps, int threads);
+
+   private:
+    std::shared_ptr<const RegistrationTarget> base_, withCovariances_;
 };
 
 /// Everything a caller needs to judge a registration.
@@ -103,10 +157,10 @@ class Registration
     explicit Registration(int threads = 1);
     ~Registration();
 
-    /// `sourceCovariances` is required for ClassicGicp (one per source point), ignored otherwise.
-    RegistrationResult align(const PointCloud& source, const RegistrationTarget& target,
+    /// T_target_source from `guess`, as a maximum a posteriori estimate when `priors` are given.
+    RegistrationResult align(const RegistrationSource& source, const RegistrationTarget& target,
                              const Eigen::Isometry3d& guess, const RegistrationParams& params,
-                             const std::vector<Eigen::Matrix3d>* sourceCovariances = nullptr);
+                             const RegistrationPriors& priors = {});
 
     int threads() const { return pool_.threads(); }
 

@@ -24,6 +24,9 @@ class RegistrationTarget
     virtual Eigen::Vector3d normal(std::uint32_t idx) const = 0;
     /// Per-point covariance (classic GICP); nullptr if this target has none.
     virtual const Eigen::Matrix3d* covariance(std::uint32_t) const { return nullptr; }
+    /// The target's points as one cloud when it holds them so (indices as point()), else nullptr:
+    /// what classic GICP needs to compute neighbourhood covariances of the target.
+    virtual const PointCloud* pointCloud() const { return nullptr; }
 };
 
 /// A point cloud with normals as registration target, indexed by its own k-d tree.
@@ -48,6 +51,7 @@ class CloudTarget final : public RegistrationTarget
     {
         return covs_.empty() ? nullptr : &covs_[i];
     }
+    const PointCloud* pointCloud() const override { return cloud_; }
     const KdTree& tree() const { return tree_; }
     const PointCloud* cloud() const { return cloud_; }
 

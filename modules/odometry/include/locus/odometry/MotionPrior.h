@@ -1,0 +1,61 @@
+#pragma once
+#include <locus/odometry/MotionModel.h>
+#include <locus/odometry/SensorPriors.h>
+#include <locus/preprocess/ScanAssembler.h>
+#include <locus/registration/Registration.h>
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+namespace mrpt::obs
+{
+class CObservation;
+}
+
+namespace locus
+{
+/// The motion T_prev_cur predicted between two scan stamps and where it came from.
+struct MotionPrediction
+{
+    Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+    PriorSource source = PriorSource::None;
+};
+
+/// The motion prior of the pipeline (LOCUS 2.0 step 6): decodes the IMU and odometry
+/// observations, buffers them (SensorPriors) and predicts the body motion between scans from
+/// wheel/visual odometry > IMU rotation (+ constant-velocity translation) > constant velocity >
+/// none. A failed lookup falls through to the next source; a scan is never skipped for it.
+class MotionPrior
+{
+   public:
+    /// motionModel: "constant_velocity" or "none".
+    MotionPrior(const SensorPriorParams& params, const std::string& motionModel);
+
+    /// Takes a CObservationIMU (needs the three gyro rates; its orientation, if any, too),
+    /// CObservationRobotPose (6-DoF odometry) or CObservationOdometry (2D odometry) stamped
+    /// `stamp` (s). Returns false for any other observation type.
+    bool add(const mrpt::obs::CObservation& obs, double stamp);
+
+    MotionPrediction predict(double prevStamp, double stamp) const;
+    /// The constant twist over the sweep that ends at `stamp` for de-skewing: the predicted motion
+    /// per second, with the IMU's angular rate when it is fresh. nullopt without a prediction.
+    std::optional<SweepMotion> sweepMotion(double prevStamp, double stamp) const;
+    /// Records the estimated motion of the last step (the constant-velocity model).
+    void recordMotion(const Eigen::Isometry3d& delta, double dt) { velocity_.update(delta, dt); }
+    /// The scan-to-submap gravity prior at `stamp` (priors.gravity_sigma > 0): the IMU's "up" in
+    /// the body frame against the same "up" in the odometry world frame, anchored at the first
+    /// scan with an IMU orientation. nullopt when off, not anchored yet or the IMU is not fresh.
+    std::optional<GravityPrior> gravityPrior(double stamp) const;
+    /// Anchors the world "up" with the pose of the scan at `stamp`, once (no-op afterwards).
+    void anchorGravity(double stamp, const Eigen::Isometry3d& T_world_body);
+
+   private:
+    SensorPriors sensors_;
+    ConstantVelocityModel velocity_;
+    bool useVelocity_;
+    double gravitySigma_;
+    std::optional<Eigen::Vector3d> upWorld_;  ///< the IMU's "up" in the odometry world frame
+};
+
+}  // namespace locus

@@ -1,0 +1,115 @@
+#include <locus/common/Trajectory.h>
+#include <locus/odometry/MotionPrior.h>
+#include <mrpt/obs/CObservationIMU.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRobotPose.h>
+#include <mrpt/poses/CPose3D.h>
+
+namespace locus
+{
+namespace
+{
+/// IMU sample in the body frame: gyro rates rotated by the IMU's sensorPose, and the orientation
+/// R_world_body = R_world_imu R_body_imu^T when the device reports one.
+void addImu(const mrpt::obs::CObservationIMU& imu, double stamp, SensorPriors& sensors)
+{
+    using namespace mrpt::obs;
+    if (!imu.has(IMU_WX) || !imu.has(IMU_WY) || !imu.has(IMU_WZ)) return;
+    mrpt::poses::CPose3D imuPose;
+    imu.getSensorPose(imuPose);
+    const Eigen::Matrix3d Rbi = toIsometry(imuPose).linear();  // IMU in the body frame
+    const Eigen::Vector3d w =
+        Rbi * Eigen::Vector3d(imu.get(IMU_WX), imu.get(IMU_WY), imu.get(IMU_WZ));
+    if (!imu.has(IMU_ORI_QUAT_W))
+    {
+        sensors.addImu(stamp, w, nullptr);
+        return;
+    }
+    const Eigen::Quaterniond qwi(imu.get(IMU_ORI_QUAT_W), imu.get(IMU_ORI_QUAT_X),
+                                 imu.get(IMU_ORI_QUAT_Y), imu.get(IMU_ORI_QUAT_Z));
+    const Eigen::Quaterniond qwb(qwi.normalized().toRotationMatrix() * Rbi.transpose());
+    sensors.addImu(stamp, w, &qwb);
+}
+}  // namespace
+
+MotionPrior::MotionPrior(const SensorPriorParams& params, const std::string& motionModel)
+    : sensors_(params),
+      useVelocity_(motionModel == "constant_velocity"),
+      gravitySigma_(params.gravitySigma)
+{
+}
+
+bool MotionPrior::add(const mrpt::obs::CObservation& obs, double stamp)
+{
+    if (const auto* imu = dynamic_cast<const mrpt::obs::CObservationIMU*>(&obs))
+    {
+        addImu(*imu, stamp, sensors_);
+        return true;
+    }
+    if (const auto* rp = dynamic_cast<const mrpt::obs::CObservationRobotPose*>(&obs))
+    {
+        sensors_.addOdometry(stamp, toIsometry(rp->pose.mean));
+        return true;
+    }
+    if (const auto* od = dynamic_cast<const mrpt::obs::CObservationOdometry*>(&obs))
+    {
+        sensors_.addOdometry(stamp, toIsometry(mrpt::poses::CPose3D(od->odometry)));
+        return true;
+    }
+    return false;
+}
+
+MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
+{
+    MotionPrediction out;
+    const bool haveVelocity = useVelocity_ && velocity_.valid();
+    Eigen::Isometry3d cv = Eigen::Isometry3d::Identity();
+    if (haveVelocity) cv = velocity_.predict(stamp - prevStamp);
+    if (sensors_.odometryDelta(prevStamp, stamp, out.delta))
+    {
+        out.source = PriorSource::Odometry;
+        return out;
+    }
+    Eigen::Matrix3d R;
+    if (sensors_.imuRotation(prevStamp, stamp, R))
+    {
+        cv.linear() = R;
+        out.delta = cv;
+        out.source = PriorSource::Imu;
+        return out;
+    }
+    out.delta = cv;
+    out.source = haveVelocity ? PriorSource::ConstantVelocity : PriorSource::None;
+    return out;
+}
+
+std::optional<SweepMotion> MotionPrior::sweepMotion(double prevStamp, double stamp) const
+{
+    // The motion PREDICTED for this sweep, the same prior the registration starts from. De-skewing
+    // with the lidar's own last estimate instead feeds pose errors back through the velocity (an
+    // error e becomes e/dt of velocity) and oscillates.
+    const MotionPrediction pred = predict(prevStamp, stamp);
+    if (pred.source == PriorSource::None) return std::nullopt;
+    const Eigen::Matrix<double, 6, 1> xi = logSE3(pred.delta) / (stamp - prevStamp);
+    SweepMotion m;
+    m.v = xi.head<3>();
+    m.w = xi.tail<3>();
+    sensors_.angularVelocity(stamp, m.w);  // the IMU rate, when fresh, is the best rate
+    return m;
+}
+
+std::optional<GravityPrior> MotionPrior::gravityPrior(double stamp) const
+{
+    Eigen::Vector3d upBody;
+    if (!(gravitySigma_ > 0) || !upWorld_ || !sensors_.upInBody(stamp, upBody)) return std::nullopt;
+    return GravityPrior{*upWorld_, upBody, gravitySigma_};
+}
+
+void MotionPrior::anchorGravity(double stamp, const Eigen::Isometry3d& T_world_body)
+{
+    Eigen::Vector3d upBody;
+    if (upWorld_ || !(gravitySigma_ > 0) || !sensors_.upInBody(stamp, upBody)) return;
+    upWorld_ = (T_world_body.linear() * upBody).normalized();
+}
+
+}  // namespace locus

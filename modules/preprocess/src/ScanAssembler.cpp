@@ -1,0 +1,97 @@
+#include <locus/common/Trajectory.h>
+#include <locus/preprocess/ScanAssembler.h>
+#include <mrpt/obs/CObservation.h>
+#include <mrpt/poses/CPose3D.h>
+
+#include <cmath>
+#include <exception>
+
+namespace locus
+{
+namespace
+{
+ObservationProcessorParams withThreads(ObservationProcessorParams p, int threads)
+{
+    p.normals.threads = threads;
+    return p;
+}
+}  // namespace
+
+ScanAssembler::ScanAssembler(const ScanAssemblerParams& params, int threads)
+    : params_(params),
+      voxelAndNormals_(withThreads(params.preprocess, threads)),
+      rangeFilter_(params.preprocess.range),
+      bodyFilter_(params.bodyFilter),
+      merger_(params.lidars),
+      deskew_(params.deskew.bins)
+{
+}
+
+ScanAssembler::Intake ScanAssembler::add(const mrpt::obs::CObservation& obs, double stamp,
+                                         std::string& why)
+{
+    bool isCloud = false;
+    try
+    {
+        isCloud = ObservationProcessor::extractSensorPoints(obs, sensorPoints_);
+    }
+    catch (const std::exception& e)
+    {
+        why = std::string("cannot read the points: ") + e.what();
+        return Intake::Unreadable;
+    }
+    if (!isCloud) return Intake::NotLidar;
+    if (!std::isfinite(stamp))
+    {
+        why = "bad timestamp";
+        return Intake::Unreadable;
+    }
+    const std::size_t raw = sensorPoints_.size();
+    rangeFilter_.filter(sensorPoints_);
+    mrpt::poses::CPose3D sensorPose;
+    obs.getSensorPose(sensorPose);
+    const Eigen::Isometry3d Tbs = toIsometry(sensorPose);
+    transformCloud(sensorPoints_, Tbs.linear(), Tbs.translation(), bodyPoints_);
+    bodyFilter_.filter(bodyPoints_);
+    pendingRawPoints_ += raw;
+    if (!merger_.add(obs.sensorLabel, stamp, bodyPoints_, Tbs.translation().cast<float>(), merged_))
+        return Intake::Waiting;
+    cycleRawPoints_ = pendingRawPoints_;
+    pendingRawPoints_ = 0;
+    return Intake::CycleReady;
+}
+
+void ScanAssembler::setCycle(const PointCloud& body, double stamp, const Eigen::Vector3f& viewpoint)
+{
+    merged_.body = body;
+    merged_.stamp = stamp;
+    merged_.viewpoint = viewpoint;
+    merged_.lidars = {"body"};
+    cycleRawPoints_ = body.size();
+}
+
+bool ScanAssembler::flush()
+{
+    if (!merger_.flush(merged_)) return false;
+    cycleRawPoints_ = pendingRawPoints_;
+    pendingRawPoints_ = 0;
+    return true;
+}
+
+void ScanAssembler::finish(const std::optional<SweepMotion>& sweep, Scan& out)
+{
+    // Motion-distortion correction: each point back to the body frame at the scan stamp.
+    bool deskewed = false;
+    if (params_.deskew.enabled && merged_.body.hasTime() && sweep)
+        deskewed =
+            deskew_.apply(merged_.body, [&](double t)
+                          { return MotionCompensation::constantTwist(sweep->v, sweep->w, t); });
+    voxelAndNormals_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud);
+    out.stamp = merged_.stamp;
+    out.rawPoints = cycleRawPoints_;
+    out.lidars = merged_.lidars.size();
+    out.deskewed = deskewed;
+    out.leafSize = voxelAndNormals_.lastStats().leaf_size;
+}
+
+}  // namespace locus
