@@ -1,4 +1,5 @@
 #include <locus/common/Error.h>
+#include <locus/common/Trajectory.h>
 #include <locus/preprocess/ObservationProcessor.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -215,8 +216,24 @@ bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& ob
 bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointCloud& outBody)
 {
     const auto t0 = Clock::now();
+    Eigen::Vector3f sensorOrigin;
+    if (!toBody(obs, sensor_, sensorOrigin))
+    {
+        outBody.clear();
+        stats_.t_total_ms = msSince(t0);
+        return false;
+    }
+    bodySteps(sensor_, sensorOrigin, outBody);
+    stats_.t_total_ms = msSince(t0);
+    return true;
+}
+
+bool ObservationProcessor::toBody(const mrpt::obs::CObservation& obs, PointCloud& body,
+                                  Eigen::Vector3f& sensorOrigin)
+{
+    const auto t0 = Clock::now();
     stats_ = PreprocessStats();
-    outBody.clear();
+    body.clear();
     if (!extractSensorPoints(obs, sensor_))
     {
         stats_.t_total_ms = msSince(t0);
@@ -234,12 +251,10 @@ bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointClou
     t = Clock::now();
     mrpt::poses::CPose3D sensorPose;
     obs.getSensorPose(sensorPose);
-    const Eigen::Matrix3d R = sensorPose.getRotationMatrix().asEigen();
-    const Eigen::Vector3d tr(sensorPose.x(), sensorPose.y(), sensorPose.z());
-    transformCloud(sensor_, R, tr, sensor_);
+    const Eigen::Isometry3d Tbs = toIsometry(sensorPose);
+    transformCloud(sensor_, Tbs.linear(), Tbs.translation(), body);
+    sensorOrigin = Tbs.translation().cast<float>();
     stats_.t_transform_ms = msSince(t);
-
-    bodySteps(sensor_, tr.cast<float>(), outBody);
     stats_.t_total_ms = msSince(t0);
     return true;
 }

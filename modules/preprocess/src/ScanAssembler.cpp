@@ -1,7 +1,5 @@
-#include <locus/common/Trajectory.h>
 #include <locus/preprocess/ScanAssembler.h>
 #include <mrpt/obs/CObservation.h>
-#include <mrpt/poses/CPose3D.h>
 
 #include <cmath>
 #include <exception>
@@ -19,8 +17,7 @@ ObservationProcessorParams withThreads(ObservationProcessorParams p, int threads
 
 ScanAssembler::ScanAssembler(const ScanAssemblerParams& params, int threads)
     : params_(params),
-      voxelAndNormals_(withThreads(params.preprocess, threads)),
-      rangeFilter_(params.preprocess.range),
+      processor_(withThreads(params.preprocess, threads)),
       bodyFilter_(params.bodyFilter),
       merger_(params.lidars),
       deskew_(params.deskew.bins)
@@ -31,9 +28,10 @@ ScanAssembler::Intake ScanAssembler::add(const mrpt::obs::CObservation& obs, dou
                                          std::string& why)
 {
     bool isCloud = false;
+    Eigen::Vector3f sensorOrigin;
     try
     {
-        isCloud = ObservationProcessor::extractSensorPoints(obs, sensorPoints_);
+        isCloud = processor_.toBody(obs, bodyPoints_, sensorOrigin);
     }
     catch (const std::exception& e)
     {
@@ -46,15 +44,10 @@ ScanAssembler::Intake ScanAssembler::add(const mrpt::obs::CObservation& obs, dou
         why = "bad timestamp";
         return Intake::Unreadable;
     }
-    const std::size_t raw = sensorPoints_.size();
-    rangeFilter_.filter(sensorPoints_);
-    mrpt::poses::CPose3D sensorPose;
-    obs.getSensorPose(sensorPose);
-    const Eigen::Isometry3d Tbs = toIsometry(sensorPose);
-    transformCloud(sensorPoints_, Tbs.linear(), Tbs.translation(), bodyPoints_);
+    const std::size_t raw = processor_.lastStats().points_in;
     bodyFilter_.filter(bodyPoints_);
     pendingRawPoints_ += raw;
-    if (!merger_.add(obs.sensorLabel, stamp, bodyPoints_, Tbs.translation().cast<float>(), merged_))
+    if (!merger_.add(obs.sensorLabel, stamp, bodyPoints_, sensorOrigin, merged_))
         return Intake::Waiting;
     cycleRawPoints_ = pendingRawPoints_;
     pendingRawPoints_ = 0;
@@ -86,12 +79,12 @@ void ScanAssembler::finish(const std::optional<SweepMotion>& sweep, Scan& out)
         deskewed =
             deskew_.apply(merged_.body, [&](double t)
                           { return MotionCompensation::constantTwist(sweep->v, sweep->w, t); });
-    voxelAndNormals_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud);
+    processor_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud);
     out.stamp = merged_.stamp;
     out.rawPoints = cycleRawPoints_;
     out.lidars = merged_.lidars.size();
     out.deskewed = deskewed;
-    out.leafSize = voxelAndNormals_.lastStats().leaf_size;
+    out.leafSize = processor_.lastStats().leaf_size;
 }
 
 }  // namespace locus

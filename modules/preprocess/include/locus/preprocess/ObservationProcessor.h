@@ -67,6 +67,11 @@ class ObservationProcessor
     /// odometry, ...). Returns true for a supported type even if the scan is empty or every point
     /// was filtered out (outBody then is empty).
     bool process(const mrpt::obs::CObservation& obs, PointCloud& outBody);
+    /// Steps 1 and 4 only: the observation's points range-filtered in the sensor frame, then moved
+    /// to the body frame by its sensorPose (`body`; `sensorOrigin`: the sensor in the body frame).
+    /// Returns false if the type carries no points. Throws locus::Error if they cannot be read.
+    bool toBody(const mrpt::obs::CObservation& obs, PointCloud& body,
+                Eigen::Vector3f& sensorOrigin);
 
     /// Steps 4-5 only, for a cloud already range-filtered and in the body frame (e.g. merged
     /// lidars): voxel filter + normals with the given viewpoint. `bodyCloud` and `outBody` may

@@ -4,7 +4,6 @@
 #include <locus/preprocess/CloudMerger.h>
 #include <locus/preprocess/MotionCompensation.h>
 #include <locus/preprocess/ObservationProcessor.h>
-#include <locus/preprocess/RangeFilter.h>
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -91,12 +90,11 @@ class ScanAssembler
 
    private:
     ScanAssemblerParams params_;
-    ObservationProcessor voxelAndNormals_;  // its body-frame steps only
-    RangeFilter rangeFilter_;
+    ObservationProcessor processor_;  // points, range filter, body frame; voxel grid, normals
     BodyFilter bodyFilter_;
     CloudMerger merger_;
     MotionCompensation deskew_;
-    PointCloud sensorPoints_, bodyPoints_;
+    PointCloud bodyPoints_;
     MergedScan merged_;
     std::size_t pendingRawPoints_ = 0, cycleRawPoints_ = 0;
 };

@@ -1,0 +1,180 @@
+// Unit tests of the pipeline stages of LidarOdometry: MotionPrior, KeyframeMap, ScanMatcher.
+#include <gtest/gtest.h>
+#include <locus/common/Trajectory.h>
+#include <locus/odometry/KeyframeMap.h>
+#include <locus/odometry/MotionPrior.h>
+#include <locus/odometry/ScanMatcher.h>
+#include <locus/preprocess/NormalEstimator.h>
+#include <mrpt/obs/CObservationIMU.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/obs/CObservationRobotPose.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "synthetic_scene.h"
+
+namespace
+{
+Eigen::Isometry3d pose(double x, double y, double yaw)
+{
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(x, y, 0);
+    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return T;
+}
+
+mrpt::obs::CObservationRobotPose odometryAt(const Eigen::Isometry3d& T)
+{
+    mrpt::obs::CObservationRobotPose o;
+    o.pose.mean = locus::toCPose3D(T);
+    return o;
+}
+
+mrpt::obs::CObservationIMU gyroZ(double wz)
+{
+    mrpt::obs::CObservationIMU imu;
+    imu.set(mrpt::obs::IMU_WX, 0.0);
+    imu.set(mrpt::obs::IMU_WY, 0.0);
+    imu.set(mrpt::obs::IMU_WZ, wz);
+    return imu;
+}
+}  // namespace
+
+TEST(MotionPrior, OdometryBeatsImuBeatsConstantVelocity)
+{
+    locus::MotionPrior prior(locus::SensorPriorParams{}, "constant_velocity");
+    // Nothing known yet: no prediction.
+    EXPECT_EQ(prior.predict(0.0, 0.1).source, locus::PriorSource::None);
+    EXPECT_FALSE(prior.sweepMotion(0.0, 0.1).has_value());
+
+    // Constant velocity: 1 m/s forward recorded, predicted over a 0.2 s step as 0.2 m.
+    prior.recordMotion(pose(0.1, 0, 0), 0.1);
+    auto p = prior.predict(0.0, 0.2);
+    EXPECT_EQ(p.source, locus::PriorSource::ConstantVelocity);
+    EXPECT_NEAR(p.delta.translation().x(), 0.2, 1e-12);
+
+    // IMU (gyro only, 0.5 rad/s about z, 100 Hz): rotation from the IMU, translation from the
+    // model.
+    for (int k = 0; k <= 30; k++) EXPECT_TRUE(prior.add(gyroZ(0.5), 0.01 * k));
+    p = prior.predict(0.0, 0.2);
+    EXPECT_EQ(p.source, locus::PriorSource::Imu);
+    EXPECT_NEAR(Eigen::AngleAxisd(p.delta.linear()).angle(), 0.1, 1e-6);
+    EXPECT_NEAR(p.delta.translation().x(), 0.2, 1e-12);
+
+    // Odometry wins whenever it covers both stamps.
+    for (int k = 0; k <= 30; k++)
+        EXPECT_TRUE(prior.add(odometryAt(pose(0.3 * 0.01 * k, 0, 0)), 0.01 * k));
+    p = prior.predict(0.0, 0.2);
+    EXPECT_EQ(p.source, locus::PriorSource::Odometry);
+    EXPECT_NEAR(p.delta.translation().x(), 0.06, 1e-9);
+
+    // The de-skew twist is the predicted motion per second with the IMU's rate.
+    const auto sweep = prior.sweepMotion(0.1, 0.2);
+    ASSERT_TRUE(sweep.has_value());
+    EXPECT_NEAR(sweep->v.x(), 0.3, 1e-6);
+    EXPECT_NEAR(sweep->w.z(), 0.5, 1e-12);
+
+    // A point cloud is not a prior observation.
+    mrpt::obs::CObservationPointCloud cloud;
+    EXPECT_FALSE(prior.add(cloud, 0.2));
+}
+
+TEST(MotionPrior, NoneModelGivesIdentityWithoutSensors)
+{
+    locus::MotionPrior prior(locus::SensorPriorParams{}, "none");
+    prior.recordMotion(pose(1, 0, 0), 0.1);
+    const auto p = prior.predict(0.0, 0.1);
+    EXPECT_EQ(p.source, locus::PriorSource::None);
+    EXPECT_TRUE(p.delta.isApprox(Eigen::Isometry3d::Identity()));
+}
+
+TEST(MotionPrior, GravityPriorOnlyOnceAnchoredAndWithAnOrientation)
+{
+    locus::SensorPriorParams sp;
+    sp.gravitySigma = 0.002;
+    locus::MotionPrior prior(sp, "constant_velocity");
+    // An IMU with an orientation: rolled by 0.1 rad.
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()));
+    for (int k = 0; k <= 10; k++)
+    {
+        mrpt::obs::CObservationIMU imu = gyroZ(0);
+        imu.set(mrpt::obs::IMU_ORI_QUAT_W, q.w());
+        imu.set(mrpt::obs::IMU_ORI_QUAT_X, q.x());
+        imu.set(mrpt::obs::IMU_ORI_QUAT_Y, q.y());
+        imu.set(mrpt::obs::IMU_ORI_QUAT_Z, q.z());
+        prior.add(imu, 0.01 * k);
+    }
+    EXPECT_FALSE(prior.gravityPrior(0.05).has_value());  // not anchored yet
+    prior.anchorGravity(0.05, Eigen::Isometry3d::Identity());
+    const auto g = prior.gravityPrior(0.05);
+    ASSERT_TRUE(g.has_value());
+    EXPECT_DOUBLE_EQ(g->sigma, 0.002);
+    // up in the body = R_world_body^T z; anchored with the identity pose, world up = that vector.
+    const Eigen::Vector3d upBody = q.toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_TRUE(g->upSource.isApprox(upBody, 1e-12));
+    EXPECT_TRUE(g->upTarget.isApprox(upBody, 1e-12));
+    // Anchoring again changes nothing.
+    prior.anchorGravity(0.05, pose(0, 0, 1.0));
+    EXPECT_TRUE(prior.gravityPrior(0.05)->upTarget.isApprox(upBody, 1e-12));
+
+    locus::MotionPrior off(locus::SensorPriorParams{}, "constant_velocity");
+    off.anchorGravity(0.0, Eigen::Isometry3d::Identity());
+    EXPECT_FALSE(off.gravityPrior(0.0).has_value());
+}
+
+TEST(KeyframeMap, InsertsOnlyKeyframesThatAreAllowed)
+{
+    locus::LocalMapParams mp;
+    mp.voxelLeaf = 0;          // keep every point: sizes are exact
+    locus::KeyframeParams kp;  // 1 m / 0.3 rad
+    locus::KeyframeMap map(mp, kp);
+    locus::PointCloud scan = locus::test::syntheticRoom(3, 50);
+    map.start(scan, Eigen::Isometry3d::Identity());
+    map.map().sync();
+    const std::size_t one = map.size();
+    EXPECT_EQ(one, scan.size());
+    EXPECT_FALSE(map.update(scan, pose(0.5, 0, 0.1), true));  // moved too little
+    EXPECT_FALSE(map.update(scan, pose(1.2, 0, 0), false));   // far enough but not allowed
+    EXPECT_TRUE(map.update(scan, pose(1.2, 0, 0), true));
+    EXPECT_FALSE(map.update(scan, pose(1.3, 0, 0.2), true));  // measured from the new keyframe
+    EXPECT_TRUE(map.update(scan, pose(1.3, 0, 0.35), true));  // turned enough
+    map.map().sync();
+    EXPECT_EQ(map.size(), 3 * one);
+}
+
+TEST(ScanMatcher, ScanToScanRecoversAKnownStepAndRejectsImplausibleOnes)
+{
+    const locus::PointCloud room = locus::test::syntheticRoom(7, 800);
+    const Eigen::Isometry3d step = pose(0.3, -0.1, 0.05);  // T_prev_cur
+    locus::PointCloud cur;
+    const Eigen::Isometry3d Ti = step.inverse();
+    locus::transformCloud(room, Ti.linear(), Ti.translation(), cur);
+
+    locus::OdometryParams p = locus::OdometryParams::defaults();
+    locus::ScanMatcher matcher(p);
+    locus::PointCloud prev = room;
+    locus::RegistrationSource prevSource(prev);
+    matcher.keepAsPrevious(prev, prevSource);
+    EXPECT_EQ(matcher.previousScan().size(), room.size());
+
+    locus::MotionPrediction predicted;
+    predicted.source = locus::PriorSource::ConstantVelocity;
+    locus::ScanStats st;
+    const Eigen::Isometry3d d = matcher.scanToScan(cur, 0.1, predicted, st);
+    EXPECT_FALSE(st.s2sRejected);
+    EXPECT_GT(st.s2sIterations, 0);
+    EXPECT_LT((d.translation() - step.translation()).norm(), 2e-3);
+
+    // Over the step threshold: rejected, the prediction is kept.
+    p.scanToScan.maxTranslation = 0.1;
+    locus::ScanMatcher strict(p);
+    prev = room;
+    locus::RegistrationSource again(prev);
+    strict.keepAsPrevious(prev, again);
+    locus::ScanStats st2;
+    const Eigen::Isometry3d kept = strict.scanToScan(cur, 0.1, predicted, st2);
+    EXPECT_TRUE(st2.s2sRejected);
+    EXPECT_TRUE(kept.isApprox(predicted.delta));
+}
