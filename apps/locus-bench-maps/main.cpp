@@ -14,7 +14,8 @@
 #include <locus/io/ScanReaders.h>
 #include <locus/io/SequenceFiles.h>
 #include <locus/maps/DoubleBufferedMap.h>
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapAdapter.h>
+#include <locus/maps/MapInspection.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 #include <locus/preprocess/NormalEstimator.h>
@@ -32,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -47,7 +49,6 @@
 namespace
 {
 using Clock = std::chrono::steady_clock;
-using locus::LocalMap;
 using locus::LocalMapParams;
 using locus::PointCloud;
 
@@ -291,8 +292,17 @@ RunResult runReplay(const RunSpec& spec, const World& world0)
     r.baseRssMB = rssMB();
     const double cpu0 = processCpuSeconds();
     const auto w0 = Clock::now();
-    auto map = locus::makeLocalMap(spec.params);
-    auto* db = dynamic_cast<locus::DoubleBufferedMap*>(map.get());
+    // The double-buffered map is built as its own type: its rebuild CPU time is reported too.
+    std::unique_ptr<locus::InspectableMap> map;
+    const locus::DoubleBufferedMap* db = nullptr;
+    if (spec.params.type == locus::DoubleBufferedMap::kTypeName)
+    {
+        auto adapted = std::make_unique<locus::MapAdapter<locus::DoubleBufferedMap>>(spec.params);
+        db = &adapted->map();
+        map = std::move(adapted);
+    }
+    else
+        map = locus::makeInspectableMap(spec.params);
     double insertCpu = 0, deleteCpu = 0, knnCpu = 0, waitWall = 0, queries = 0;
     double nextSample = 0;
     for (std::size_t i = 0; i < path.size(); i++)

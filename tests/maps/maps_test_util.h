@@ -3,7 +3,7 @@
 // point/normal mix-up is detected), a tiny KITTI .bin reader, brute-force searches and a reference
 // model of the sliding-window semantics.
 #include <gtest/gtest.h>
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapInspection.h>
 #include <locus/maps/SlidingWindow.h>
 
 #include <algorithm>
@@ -158,14 +158,16 @@ inline void expectWellFormed(const std::vector<MapNeighbor>& res, const Eigen::V
     }
 }
 
-/// k-NN, radius and registration-target answers of `map` against brute force over `sortedMap`
-/// (one distance pass per query; the answers are derived from it).
-inline void expectExactSearches(LocalMap& map, const std::vector<P3>& sortedMap,
-                                const std::vector<Eigen::Vector3f>& queries)
+/// k-NN, radius and registration-target answers of `map` (an InspectableMap or a concrete map
+/// class) against brute force over `sortedMap` (one distance pass per query; the answers are
+/// derived from it).
+template <class Map>
+void expectExactSearches(Map& map, const std::vector<P3>& sortedMap,
+                         const std::vector<Eigen::Vector3f>& queries)
 {
     std::vector<MapNeighbor> res;
     std::vector<float> d, smallest;
-    auto target = map.target();
+    const std::shared_ptr<const RegistrationTarget> target = map.target();
     ASSERT_EQ(target->size(), sortedMap.size());
     const std::size_t kMax = 25;
     for (const auto& q : queries)

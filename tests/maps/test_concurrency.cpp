@@ -103,7 +103,7 @@ TEST_P(ConcurrentReaders, ConstSearchesBetweenModificationsAreThreadSafe)
     LocalMapParams p = exactParams(GetParam());
     p.windowHalfSize = 12.0;
     p.recenterDistance = 4.0;
-    auto map = makeLocalMap(p);
+    auto map = makeInspectableMap(p);
     ReferenceMap ref(p.windowHalfSize, p.recenterDistance);
     std::mt19937 rng(31);
     for (int step = 0; step < 6; step++)

@@ -1,6 +1,7 @@
 // Exact-answer tests of every map type against brute force: random clouds and a real scan,
 // before and after deletions (which trigger the ikd-tree's partial rebuilds).
 #include <locus/maps/IncrementalKdTreeMap.h>
+#include <locus/maps/MapAdapter.h>
 
 #include "locus_test_data.h"
 #include "maps_test_util.h"
@@ -15,7 +16,7 @@ class ExactSearch : public ::testing::TestWithParam<std::string>
 
 TEST_P(ExactSearch, RandomCloudMatchesBruteForce)
 {
-    auto map = makeLocalMap(exactParams(GetParam()));
+    auto map = makeInspectableMap(exactParams(GetParam()));
     ReferenceMap ref(1e4, 1e4);
     std::mt19937 rng(7);
     for (int batch = 0; batch < 8; batch++)
@@ -33,7 +34,17 @@ TEST_P(ExactSearch, RandomCloudMatchesBruteForce)
 
 TEST_P(ExactSearch, ExactAfterDeletionsAndReinsertion)
 {
-    auto map = makeLocalMap(exactParams(GetParam()));
+    // The ikd-tree map is built as its own type, so that its tree can be checked at the end.
+    std::unique_ptr<InspectableMap> map;
+    const IncrementalKdTree* ikdTree = nullptr;
+    if (GetParam() == IncrementalKdTreeMap::kTypeName)
+    {
+        auto ikd = std::make_unique<MapAdapter<IncrementalKdTreeMap>>(exactParams(GetParam()));
+        ikdTree = &ikd->map().tree();
+        map = std::move(ikd);
+    }
+    else
+        map = makeInspectableMap(exactParams(GetParam()));
     ReferenceMap ref(1e4, 1e4);
     std::mt19937 rng(11);
     const PointCloud c = randomCloud(20000, rng, Eigen::Vector3f::Zero(), 20.0f);
@@ -73,11 +84,10 @@ TEST_P(ExactSearch, ExactAfterDeletionsAndReinsertion)
     map->exportPoints(out);
     EXPECT_EQ(sortedPoints(out), ref.sorted());
 
-    if (GetParam() == "ikd_tree")
+    if (ikdTree)
     {
-        const auto& tree = dynamic_cast<IncrementalKdTreeMap&>(*map).tree();
-        EXPECT_GT(tree.rebuilds(), 0u) << "the deletions must trigger partial rebuilds";
-        EXPECT_TRUE(tree.checkInvariants());
+        EXPECT_GT(ikdTree->rebuilds(), 0u) << "the deletions must trigger partial rebuilds";
+        EXPECT_TRUE(ikdTree->checkInvariants());
     }
 }
 
@@ -86,7 +96,7 @@ TEST_P(ExactSearch, RealScanMatchesBruteForce)
     LOCUS_REQUIRE_DATA("balm_os0_indoor/scans/000000.bin");
     const PointCloud scan = readKittiBinWithNormals(dataPath("balm_os0_indoor/scans/000000.bin"));
     ASSERT_GT(scan.size(), 60000u);
-    auto map = makeLocalMap(exactParams(GetParam()));
+    auto map = makeInspectableMap(exactParams(GetParam()));
     ReferenceMap ref(1e4, 1e4);
     map->insert(scan);
     ref.insert(scan);

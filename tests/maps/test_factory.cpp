@@ -26,7 +26,7 @@ TEST(MapFactory, CreatesEachTypeByName)
     {
         LocalMapParams p;
         p.type = t;
-        auto m = makeLocalMap(p);
+        auto m = makeInspectableMap(p);
         EXPECT_STREQ(m->typeName(), t);
         EXPECT_EQ(m->size(), 0u);
         std::vector<MapNeighbor> res;

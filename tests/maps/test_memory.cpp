@@ -45,7 +45,7 @@ TEST_P(MemoryAccounting, ReportWithinTenPercentOfAllocation)
     p.recenterDistance = 10.0;
     p.voxelLeaf = 0.1;
     const std::size_t before = heapInUse();
-    auto map = makeLocalMap(p);
+    auto map = makeInspectableMap(p);
     for (int i = 0; i < 40; i++)
     {
         map->updateRobotPosition(Eigen::Vector3d(2.0 * i, 0, 0));

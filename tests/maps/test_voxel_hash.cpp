@@ -100,9 +100,9 @@ TEST(VoxelHashMap, RemovalErasesEmptyVoxelsAndReusesStorage)
     map.removeBox({Eigen::Vector3d::Constant(-10.5), Eigen::Vector3d::Constant(10.5)});
     EXPECT_EQ(map.size(), 0u);
     EXPECT_EQ(map.voxelCount(), 0u);
-    const std::size_t bytes = map.memoryBytes();
+    const std::size_t bytes = map.memory().total();
     map.insert(c);
-    EXPECT_EQ(map.memoryBytes(), bytes);  // pool and table reused
+    EXPECT_EQ(map.memory().total(), bytes);  // pool and table reused
     EXPECT_EQ(map.voxelCount(), voxels);
     // A ball removal leaves exactly the points outside it.
     map.removeRadius(Eigen::Vector3d(1, 2, 3), 4.5);

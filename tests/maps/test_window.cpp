@@ -15,7 +15,7 @@ TEST_P(WindowSliding, KeepsExactlyThePointsInsideTheBox)
     LocalMapParams p = exactParams(GetParam());
     p.windowHalfSize = 10.0;
     p.recenterDistance = 4.0;
-    auto map = makeLocalMap(p);
+    auto map = makeInspectableMap(p);
     ReferenceMap ref(p.windowHalfSize, p.recenterDistance);
     std::mt19937 rng(5);
     int recentres = 0;
@@ -62,7 +62,7 @@ TEST_P(WindowSliding, KeepsEverythingUntilTheRecentreDistance)
     LocalMapParams p = exactParams(GetParam());
     p.windowHalfSize = 10.0;
     p.recenterDistance = 5.0;
-    auto map = makeLocalMap(p);
+    auto map = makeInspectableMap(p);
     map->updateRobotPosition(Eigen::Vector3d::Zero());
     PointCloud c;
     addPoint(c, -9.5f, 0, 0);  // inside the first window, outside the one centred at x = 5.5

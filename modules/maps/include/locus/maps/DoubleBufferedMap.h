@@ -1,5 +1,5 @@
 #pragma once
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapInspection.h>
 #include <locus/maps/MapSnapshot.h>
 #include <locus/maps/SlidingWindow.h>
 
@@ -30,30 +30,32 @@ namespace locus
 /// snapshot pointer (writers hold it for at most one scan copy), and serve the last finished
 /// snapshot, so inserts and removals become visible one rebuild later. In deterministic mode they
 /// wait for the rebuild started before them. Superseded snapshots are freed outside the mutex.
-class DoubleBufferedMap final : public LocalMap
+class DoubleBufferedMap
 {
    public:
+    static constexpr const char* kTypeName = "double_buffered";
+
     explicit DoubleBufferedMap(const LocalMapParams& params);
-    ~DoubleBufferedMap() override;
+    ~DoubleBufferedMap();
     DoubleBufferedMap(const DoubleBufferedMap&) = delete;
     DoubleBufferedMap& operator=(const DoubleBufferedMap&) = delete;
 
-    void insert(const PointCloud& worldPoints) override;
-    void updateRobotPosition(const Eigen::Vector3d& p) override;
-    std::shared_ptr<const RegistrationTarget> target() override;
-    std::size_t size() const override;
-    MapMemory memory() const override;
-    void exportPoints(PointCloud& out) override;
-    void sync() override;
-    std::size_t rebuilds() const override;
-    const char* typeName() const override { return "double_buffered"; }
+    // LocalMap and MapInspection (see there; MapAdapter binds them).
+    void insert(const PointCloud& worldPoints);
+    void updateRobotPosition(const Eigen::Vector3d& p);
+    std::shared_ptr<const RegistrationTarget> target();
+    std::size_t size() const;
+    MapMemory memory() const;
+    void exportPoints(PointCloud& out);
+    void sync();
     std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
-                    std::vector<MapNeighbor>& out) const override;
+                    std::vector<MapNeighbor>& out) const;
     std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
-                             std::vector<MapNeighbor>& out) const override;
-    void removeBox(const Eigen::AlignedBox3d& box) override;
-    void removeRadius(const Eigen::Vector3d& center, double radius) override;
-    Eigen::Vector3d windowCenter() const override;
+                             std::vector<MapNeighbor>& out) const;
+    void removeBox(const Eigen::AlignedBox3d& box);
+    void removeRadius(const Eigen::Vector3d& center, double radius);
+    Eigen::Vector3d windowCenter() const;
+    std::size_t rebuilds() const;
 
     /// The newest finished snapshot, swapped in (waits for a running rebuild in deterministic
     /// mode only).

@@ -1,6 +1,6 @@
 #pragma once
 #include <locus/common/PointCloud.h>
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapInspection.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -1,6 +1,6 @@
 #pragma once
 #include <locus/maps/IncrementalKdTree.h>
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapInspection.h>
 #include <locus/maps/SlidingWindow.h>
 
 namespace locus
@@ -12,36 +12,40 @@ namespace locus
 ///
 /// Threading: single-threaded structure. target() is a view of the live tree: query it (from
 /// any number of threads) only between modifications, and do not keep it beyond the map.
-class IncrementalKdTreeMap final : public LocalMap
+class IncrementalKdTreeMap
 {
    public:
-    explicit IncrementalKdTreeMap(const LocalMapParams& params);
+    static constexpr const char* kTypeName = "ikd_tree";
 
-    void insert(const PointCloud& worldPoints) override;
-    void updateRobotPosition(const Eigen::Vector3d& p) override;
-    std::shared_ptr<const RegistrationTarget> target() override;
-    std::size_t size() const override { return tree_.size(); }
-    MapMemory memory() const override { return tree_.memory(); }
-    void exportPoints(PointCloud& out) override;
-    void sync() override {}
-    std::size_t rebuilds() const override { return tree_.rebuilds(); }
-    const char* typeName() const override { return "ikd_tree"; }
+    explicit IncrementalKdTreeMap(const LocalMapParams& params);
+    IncrementalKdTreeMap(const IncrementalKdTreeMap&) = delete;  // view_ refers to tree_
+    IncrementalKdTreeMap& operator=(const IncrementalKdTreeMap&) = delete;
+
+    // LocalMap and MapInspection (see there; MapAdapter binds them).
+    void insert(const PointCloud& worldPoints);
+    void updateRobotPosition(const Eigen::Vector3d& p);
+    std::shared_ptr<const RegistrationTarget> target();
+    std::size_t size() const { return tree_.size(); }
+    MapMemory memory() const { return tree_.memory(); }
+    void exportPoints(PointCloud& out);
+    void sync() {}
     std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
-                    std::vector<MapNeighbor>& out) const override
+                    std::vector<MapNeighbor>& out) const
     {
         return tree_.knn(query.data(), k, out);
     }
     std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
-                             std::vector<MapNeighbor>& out) const override
+                             std::vector<MapNeighbor>& out) const
     {
         return tree_.radius(query.data(), radius, out);
     }
-    void removeBox(const Eigen::AlignedBox3d& box) override { tree_.removeBox(box); }
-    void removeRadius(const Eigen::Vector3d& center, double radius) override
+    void removeBox(const Eigen::AlignedBox3d& box) { tree_.removeBox(box); }
+    void removeRadius(const Eigen::Vector3d& center, double radius)
     {
         tree_.removeBall(center, radius);
     }
-    Eigen::Vector3d windowCenter() const override { return window_.center(); }
+    Eigen::Vector3d windowCenter() const { return window_.center(); }
+    std::size_t rebuilds() const { return tree_.rebuilds(); }
 
     const IncrementalKdTree& tree() const { return tree_; }
 

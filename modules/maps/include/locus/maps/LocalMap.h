@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <memory>
 #include <string>
-#include <vector>
 
 namespace locus
 {
@@ -48,14 +47,6 @@ struct LocalMapParams
     int voxelMaxPoints = 20;
 };
 
-/// One search result: a map point, its normal (as inserted) and its squared distance to the query.
-struct MapNeighbor
-{
-    Eigen::Vector3f point = Eigen::Vector3f::Zero();
-    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-    float dist2 = 0;
-};
-
 /// Heap bytes held by a map, by purpose (vector capacities and allocator pools, not sizes).
 struct MapMemory
 {
@@ -66,10 +57,12 @@ struct MapMemory
 };
 
 /// A sliding-window map of world-frame points with normals (normals are never recomputed: LOCUS
-/// 2.0). It holds only points inside the window box (centre +- windowHalfSize): inserted points
-/// outside it are ignored, and when the robot moved more than recenterDistance from the centre the
-/// box is re-centred on the robot and the points outside it are dropped. Before the first
-/// updateRobotPosition() the window is centred at the origin.
+/// 2.0), as the odometry pipeline uses it: add registered scans, report the robot position, hand
+/// the registration a target. It holds only points inside the window box (centre +-
+/// windowHalfSize): inserted points outside it are ignored, and when the robot moved more than
+/// recenterDistance from the centre the box is re-centred on the robot and the points outside it
+/// are dropped. Before the first updateRobotPosition() the window is centred at the origin.
+/// Searches, removals and introspection (for tests and benchmarks) are MapInspection.
 ///
 /// Threading: one thread modifies the map (insert, update, remove). DoubleBufferedMap is fully
 /// thread-safe (searches and target() may run on any thread while the map changes). For the other
@@ -99,30 +92,11 @@ class LocalMap
     virtual void exportPoints(PointCloud& out) = 0;
     /// Blocks until background work is done (no-op for single-threaded maps).
     virtual void sync() = 0;
-    /// Number of index (re)builds so far: snapshots for double_buffered, partial subtree rebuilds
-    /// for ikd_tree, 0 for voxel_hash (its index is never rebuilt).
-    virtual std::size_t rebuilds() const = 0;
-    virtual const char* typeName() const = 0;
-
-    /// The k nearest map points to `query` (exact), sorted by increasing distance; returns how many
-    /// were found (< k only when the map holds fewer points). `out` is resized, its capacity
-    /// reused.
-    virtual std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
-                            std::vector<MapNeighbor>& out) const = 0;
-    /// All map points at distance < radius from `query` (exact), sorted by increasing distance.
-    virtual std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
-                                     std::vector<MapNeighbor>& out) const = 0;
-    /// Removes the map points inside the closed box (DoubleBufferedMap: effective at the next
-    /// rebuild, which this call starts).
-    virtual void removeBox(const Eigen::AlignedBox3d& box) = 0;
-    /// Removes the map points at distance <= radius from `center`.
-    virtual void removeRadius(const Eigen::Vector3d& center, double radius) = 0;
-    /// Centre of the current window.
-    virtual Eigen::Vector3d windowCenter() const = 0;
 };
 
 /// Creates the map named by params.type. Throws locus::Error for an unknown type or an invalid
-/// parameter (the message names the field).
+/// parameter (the message names the field). makeInspectableMap (MapInspection.h) creates the same
+/// map with its inspection interface.
 std::unique_ptr<LocalMap> makeLocalMap(const LocalMapParams& params);
 
 }  // namespace locus

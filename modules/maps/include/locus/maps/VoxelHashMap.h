@@ -1,5 +1,5 @@
 #pragma once
-#include <locus/maps/LocalMap.h>
+#include <locus/maps/MapInspection.h>
 #include <locus/maps/SlidingWindow.h>
 
 #include <cstddef>
@@ -33,30 +33,32 @@ namespace locus
 /// Threading: single-threaded structure; searches are const and may run concurrently between
 /// modifications. target() is a view of the live map (indices = pool slots), valid until the
 /// next modification and never beyond the map.
-class VoxelHashMap final : public LocalMap
+class VoxelHashMap
 {
    public:
+    static constexpr const char* kTypeName = "voxel_hash";
+
     explicit VoxelHashMap(const LocalMapParams& params);
-    ~VoxelHashMap() override;
+    ~VoxelHashMap();
     VoxelHashMap(const VoxelHashMap&) = delete;
     VoxelHashMap& operator=(const VoxelHashMap&) = delete;
 
-    void insert(const PointCloud& worldPoints) override;
-    void updateRobotPosition(const Eigen::Vector3d& p) override;
-    std::shared_ptr<const RegistrationTarget> target() override;
-    std::size_t size() const override { return live_; }
-    MapMemory memory() const override;
-    void exportPoints(PointCloud& out) override;
-    void sync() override {}
-    std::size_t rebuilds() const override { return 0; }
-    const char* typeName() const override { return "voxel_hash"; }
+    // LocalMap and MapInspection (see there; MapAdapter binds them).
+    void insert(const PointCloud& worldPoints);
+    void updateRobotPosition(const Eigen::Vector3d& p);
+    std::shared_ptr<const RegistrationTarget> target();
+    std::size_t size() const { return live_; }
+    MapMemory memory() const;
+    void exportPoints(PointCloud& out);
+    void sync() {}
     std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
-                    std::vector<MapNeighbor>& out) const override;
+                    std::vector<MapNeighbor>& out) const;
     std::size_t radiusSearch(const Eigen::Vector3f& query, float radius,
-                             std::vector<MapNeighbor>& out) const override;
-    void removeBox(const Eigen::AlignedBox3d& box) override;
-    void removeRadius(const Eigen::Vector3d& center, double radius) override;
-    Eigen::Vector3d windowCenter() const override { return window_.center(); }
+                             std::vector<MapNeighbor>& out) const;
+    void removeBox(const Eigen::AlignedBox3d& box);
+    void removeRadius(const Eigen::Vector3d& center, double radius);
+    Eigen::Vector3d windowCenter() const { return window_.center(); }
+    std::size_t rebuilds() const { return 0; }
 
     /// Occupied voxels.
     std::size_t voxelCount() const { return used_; }
