@@ -68,127 +68,112 @@ bool toScalar(char type, int size, Scalar& s)
     throw Error(path + ": line " + std::to_string(line) + ": " + msg);
 }
 
-/// Parses the header; leaves `cur` at the first byte after the DATA line.
-PcdHeader parseHeader(const std::string& path, detail::LineCursor& cur)
+/// One header line: its keyword, its values and where it is, for the error messages.
+struct HeaderLine
 {
-    PcdHeader h;
-    Tokens tok;
-    const char *b, *e;
-    while (true)
+    const std::string& path;
+    int ln;
+    const Tokens& tok;
+    std::string key;
+    std::size_t nv;  ///< values after the keyword
+
+    std::string value(std::size_t i) const
     {
-        if (!cur.next(b, e))
-            throw Error(path + ": PCD header ends without a DATA line (empty or not a PCD file)");
-        const int ln = cur.lineNo();
-        const std::size_t nt = detail::tokenize(b, e, tok);
-        if (nt == 0 || *tok[0].first == '#') continue;
-        const std::string key(tok[0].first, tok[0].second);
-        const std::size_t nv = nt - 1;
-        auto values = [&](std::size_t i)
-        { return std::string(tok[i + 1].first, tok[i + 1].second); };
-        auto needFields = [&]()
-        {
-            if (!h.haveFields) fail(path, ln, key + " before FIELDS");
-            if (nv != h.fields.size())
-                fail(path, ln,
-                     key + " has " + std::to_string(nv) + " values but FIELDS has " +
-                         std::to_string(h.fields.size()));
-        };
-        auto count = [&](const char* what, bool& seen)
-        {
-            if (seen) fail(path, ln, std::string("duplicate ") + what);
-            seen = true;
-            std::uint64_t v = 0;
-            if (nv != 1 || !detail::parseCount(tok[1].first, tok[1].second, v))
-                fail(path, ln, std::string(what) + " must be one non-negative integer");
-            return v;
-        };
-        if (key == "VERSION")
-        {
-            if (nv != 1) fail(path, ln, "VERSION must have one value");
-        }
-        else if (key == "FIELDS")
-        {
-            if (h.haveFields) fail(path, ln, "duplicate FIELDS");
-            if (nv == 0) fail(path, ln, "FIELDS is empty");
-            h.haveFields = true;
-            h.fields.resize(nv);
-            for (std::size_t i = 0; i < nv; i++) h.fields[i].name = values(i);
-        }
-        else if (key == "SIZE")
-        {
-            needFields();
-            if (h.haveSize) fail(path, ln, "duplicate SIZE");
-            h.haveSize = true;
-            for (std::size_t i = 0; i < nv; i++)
-            {
-                const std::string v = values(i);
-                if (v != "1" && v != "2" && v != "4" && v != "8")
-                    fail(path, ln,
-                         "SIZE of field '" + h.fields[i].name + "' must be 1, 2, 4 or 8, not '" +
-                             detail::token(v.data(), v.data() + v.size()) + "'");
-                h.fields[i].size = v[0] - '0';
-            }
-        }
-        else if (key == "TYPE")
-        {
-            needFields();
-            if (h.haveType) fail(path, ln, "duplicate TYPE");
-            h.haveType = true;
-            for (std::size_t i = 0; i < nv; i++)
-            {
-                const std::string v = values(i);
-                if (v != "F" && v != "U" && v != "I")
-                    fail(path, ln,
-                         "TYPE of field '" + h.fields[i].name + "' must be F, U or I, not '" +
-                             detail::token(v.data(), v.data() + v.size()) + "'");
-                h.fields[i].type = v[0];
-            }
-        }
-        else if (key == "COUNT")
-        {
-            needFields();
-            if (h.haveCount) fail(path, ln, "duplicate COUNT");
-            h.haveCount = true;
-            for (std::size_t i = 0; i < nv; i++)
-            {
-                std::uint64_t c = 0;
-                if (!detail::parseCount(tok[i + 1].first, tok[i + 1].second, c) || c == 0 ||
-                    c > (1u << 20))
-                    fail(path, ln,
-                         "COUNT of field '" + h.fields[i].name +
-                             "' must be an integer in 1..1048576");
-                h.fields[i].count = c;
-            }
-        }
-        else if (key == "WIDTH")
-            h.width = count("WIDTH", h.haveWidth);
-        else if (key == "HEIGHT")
-            h.height = count("HEIGHT", h.haveHeight);
-        else if (key == "POINTS")
-            h.points = count("POINTS", h.havePoints);
-        else if (key == "VIEWPOINT")
-        {
-            if (nv != 7) fail(path, ln, "VIEWPOINT must have 7 values");
-        }
-        else if (key == "DATA")
-        {
-            if (!h.haveFields) fail(path, ln, "DATA before FIELDS");
-            if (!h.haveSize) fail(path, ln, "DATA before SIZE (SIZE line missing)");
-            if (!h.haveType) fail(path, ln, "DATA before TYPE (TYPE line missing)");
-            if (nv != 1) fail(path, ln, "DATA must be ascii, binary or binary_compressed");
-            h.data = values(0);
-            if (h.data == "binary_compressed")
-                fail(path, ln,
-                     "DATA binary_compressed is not supported (re-save as binary or ascii)");
-            if (h.data != "ascii" && h.data != "binary")
-                fail(path, ln,
-                     "DATA must be ascii or binary, not '" +
-                         detail::token(tok[1].first, tok[1].second) + "'");
-            break;
-        }
-        else
-            fail(path, ln, "unexpected header line '" + detail::token(b, e) + "' (not PCD v0.7)");
+        return std::string(tok[i + 1].first, tok[i + 1].second);
     }
+    [[noreturn]] void fail(const std::string& msg) const { locus::fail(path, ln, msg); }
+    /// A per-field line (SIZE, TYPE, COUNT): after FIELDS, one value per field.
+    void needFields(const PcdHeader& h) const
+    {
+        if (!h.haveFields) fail(key + " before FIELDS");
+        if (nv != h.fields.size())
+            fail(key + " has " + std::to_string(nv) + " values but FIELDS has " +
+                 std::to_string(h.fields.size()));
+    }
+    /// A WIDTH, HEIGHT or POINTS line: one count, once.
+    std::uint64_t count(const char* what, bool& seen) const
+    {
+        if (seen) fail(std::string("duplicate ") + what);
+        seen = true;
+        std::uint64_t v = 0;
+        if (nv != 1 || !detail::parseCount(tok[1].first, tok[1].second, v))
+            fail(std::string(what) + " must be one non-negative integer");
+        return v;
+    }
+};
+
+void parseFields(const HeaderLine& l, PcdHeader& h)
+{
+    if (h.haveFields) l.fail("duplicate FIELDS");
+    if (l.nv == 0) l.fail("FIELDS is empty");
+    h.haveFields = true;
+    h.fields.resize(l.nv);
+    for (std::size_t i = 0; i < l.nv; i++) h.fields[i].name = l.value(i);
+}
+
+void parseSizes(const HeaderLine& l, PcdHeader& h)
+{
+    l.needFields(h);
+    if (h.haveSize) l.fail("duplicate SIZE");
+    h.haveSize = true;
+    for (std::size_t i = 0; i < l.nv; i++)
+    {
+        const std::string v = l.value(i);
+        if (v != "1" && v != "2" && v != "4" && v != "8")
+            l.fail("SIZE of field '" + h.fields[i].name + "' must be 1, 2, 4 or 8, not '" +
+                   detail::token(v.data(), v.data() + v.size()) + "'");
+        h.fields[i].size = v[0] - '0';
+    }
+}
+
+void parseTypes(const HeaderLine& l, PcdHeader& h)
+{
+    l.needFields(h);
+    if (h.haveType) l.fail("duplicate TYPE");
+    h.haveType = true;
+    for (std::size_t i = 0; i < l.nv; i++)
+    {
+        const std::string v = l.value(i);
+        if (v != "F" && v != "U" && v != "I")
+            l.fail("TYPE of field '" + h.fields[i].name + "' must be F, U or I, not '" +
+                   detail::token(v.data(), v.data() + v.size()) + "'");
+        h.fields[i].type = v[0];
+    }
+}
+
+void parseCounts(const HeaderLine& l, PcdHeader& h)
+{
+    l.needFields(h);
+    if (h.haveCount) l.fail("duplicate COUNT");
+    h.haveCount = true;
+    for (std::size_t i = 0; i < l.nv; i++)
+    {
+        std::uint64_t c = 0;
+        if (!detail::parseCount(l.tok[i + 1].first, l.tok[i + 1].second, c) || c == 0 ||
+            c > (1u << 20))
+            l.fail("COUNT of field '" + h.fields[i].name + "' must be an integer in 1..1048576");
+        h.fields[i].count = c;
+    }
+}
+
+void parseData(const HeaderLine& l, PcdHeader& h)
+{
+    if (!h.haveFields) l.fail("DATA before FIELDS");
+    if (!h.haveSize) l.fail("DATA before SIZE (SIZE line missing)");
+    if (!h.haveType) l.fail("DATA before TYPE (TYPE line missing)");
+    if (l.nv != 1) l.fail("DATA must be ascii, binary or binary_compressed");
+    h.data = l.value(0);
+    if (h.data == "binary_compressed")
+        l.fail("DATA binary_compressed is not supported (re-save as binary or ascii)");
+    if (h.data != "ascii" && h.data != "binary")
+        l.fail("DATA must be ascii or binary, not '" +
+               detail::token(l.tok[1].first, l.tok[1].second) + "'");
+}
+
+/// Checks done once the DATA line is reached: field encodings, and the point count from POINTS
+/// or WIDTH x HEIGHT.
+void checkHeader(const std::string& path, PcdHeader& h)
+{
     for (auto& f : h.fields)
         if (!toScalar(f.type, f.size, f.scalar))
             throw Error(path + ": field '" + f.name + "' has TYPE " + f.type + " with SIZE " +
@@ -207,6 +192,53 @@ PcdHeader parseHeader(const std::string& path, detail::LineCursor& cur)
     }
     else if (!h.havePoints)
         h.points = 0;  // WIDTH or HEIGHT 0 and no POINTS: an empty cloud
+}
+
+/// Parses the header; leaves `cur` at the first byte after the DATA line.
+PcdHeader parseHeader(const std::string& path, detail::LineCursor& cur)
+{
+    PcdHeader h;
+    Tokens tok;
+    const char *b, *e;
+    while (true)
+    {
+        if (!cur.next(b, e))
+            throw Error(path + ": PCD header ends without a DATA line (empty or not a PCD file)");
+        const int ln = cur.lineNo();
+        const std::size_t nt = detail::tokenize(b, e, tok);
+        if (nt == 0 || *tok[0].first == '#') continue;
+        const HeaderLine l{path, ln, tok, std::string(tok[0].first, tok[0].second), nt - 1};
+        if (l.key == "VERSION")
+        {
+            if (l.nv != 1) l.fail("VERSION must have one value");
+        }
+        else if (l.key == "FIELDS")
+            parseFields(l, h);
+        else if (l.key == "SIZE")
+            parseSizes(l, h);
+        else if (l.key == "TYPE")
+            parseTypes(l, h);
+        else if (l.key == "COUNT")
+            parseCounts(l, h);
+        else if (l.key == "WIDTH")
+            h.width = l.count("WIDTH", h.haveWidth);
+        else if (l.key == "HEIGHT")
+            h.height = l.count("HEIGHT", h.haveHeight);
+        else if (l.key == "POINTS")
+            h.points = l.count("POINTS", h.havePoints);
+        else if (l.key == "VIEWPOINT")
+        {
+            if (l.nv != 7) l.fail("VIEWPOINT must have 7 values");
+        }
+        else if (l.key == "DATA")
+        {
+            parseData(l, h);
+            break;
+        }
+        else
+            l.fail("unexpected header line '" + detail::token(b, e) + "' (not PCD v0.7)");
+    }
+    checkHeader(path, h);
     return h;
 }
 
