@@ -78,6 +78,130 @@ void readRegistration(YamlSection s, StageParams& st)
     st.priorSigmaRotation = s.getDouble("prior_sigma_rotation", st.priorSigmaRotation, 0.0, M_PI);
     s.finish();
 }
+
+void readVoxelFilter(YamlSection v, AdaptiveVoxelFilterParams& vf)
+{
+    vf.n_desired = v.getInt("n_desired", vf.n_desired, 10, 10000000);
+    vf.initial_leaf = v.getDouble("initial_leaf", vf.initial_leaf, 1e-4, 100.0);
+    vf.min_leaf = v.getDouble("min_leaf", vf.min_leaf, 1e-4, 100.0);
+    vf.max_leaf = v.getDouble("max_leaf", vf.max_leaf, 1e-4, 100.0);
+    if (vf.max_leaf < vf.min_leaf) throw Error(v.where("max_leaf") + ": must be >= min_leaf");
+    vf.adaptive = v.getBool("adaptive", vf.adaptive);
+    vf.gain = v.getDouble("gain", vf.gain, 0.01, 2.0);
+    vf.max_passes = v.getInt("max_passes", vf.max_passes, 1, 10);
+    vf.tolerance = v.getDouble("tolerance", vf.tolerance, 0.0, 1.0);
+    v.finish();
+}
+
+void readNormals(YamlSection n, NormalEstimatorParams& ne)
+{
+    ne.k = n.getInt("k", ne.k, 3, 200);
+    ne.radius = n.getDouble("radius", ne.radius, 0.0, 100.0);
+    n.finish();
+}
+
+void readPreprocess(YamlSection s, ObservationProcessorParams& pp)
+{
+    pp.range.min_range = s.getDouble("min_range", pp.range.min_range, 0.0, 1000.0);
+    pp.range.max_range = s.getDouble("max_range", pp.range.max_range, 0.01, 10000.0);
+    if (pp.range.max_range <= pp.range.min_range)
+        throw Error(s.where("max_range") + ": must be greater than min_range");
+    readVoxelFilter(s.section("voxel"), pp.voxel);
+    readNormals(s.section("normals"), pp.normals);
+    s.finish();
+}
+
+void readBodyFilter(YamlSection s, BodyFilterParams& b)
+{
+    b.enabled = s.getBool("enabled", b.enabled);
+    b.minX = s.getDouble("min_x", b.minX, -100, 100);
+    b.minY = s.getDouble("min_y", b.minY, -100, 100);
+    b.minZ = s.getDouble("min_z", b.minZ, -100, 100);
+    b.maxX = s.getDouble("max_x", b.maxX, -100, 100);
+    b.maxY = s.getDouble("max_y", b.maxY, -100, 100);
+    b.maxZ = s.getDouble("max_z", b.maxZ, -100, 100);
+    b.yaw = s.getDouble("yaw", b.yaw, -M_PI, M_PI);
+    if (b.minX > b.maxX || b.minY > b.maxY || b.minZ > b.maxZ)
+        throw Error(s.where("min_x") + ": the box min must be <= max on every axis");
+    s.finish();
+}
+
+void readLidars(YamlSection s, CloudMergerParams& l)
+{
+    l.syncTolerance = s.getDouble("sync_tolerance", l.syncTolerance, 0.0, 10.0);
+    l.healthTimeout = s.getDouble("health_timeout", l.healthTimeout, 1e-3, 3600.0);
+    // A comma-separated list of sensor labels, blanks around each trimmed.
+    const std::string expected = s.getString("expected", "");
+    l.expectedLidars.clear();
+    std::stringstream ss(expected);
+    std::string item;
+    while (std::getline(ss, item, ','))
+    {
+        const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+        if (b != std::string::npos) l.expectedLidars.push_back(item.substr(b, e - b + 1));
+    }
+    s.finish();
+}
+
+void readPriors(YamlSection s, SensorPriorParams& r)
+{
+    r.useOdometry = s.getBool("use_odometry", r.useOdometry);
+    r.useImu = s.getBool("use_imu", r.useImu);
+    r.imuYawOnly = s.getBool("imu_yaw_only", r.imuYawOnly);
+    r.freshness = s.getDouble("freshness", r.freshness, 1e-3, 60.0);
+    r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
+    r.gravitySigma = s.getDouble("gravity_sigma", r.gravitySigma, 0.0, 1.0);
+    s.finish();
+}
+
+void readDeskew(YamlSection s, DeskewParams& d)
+{
+    d.enabled = s.getBool("enabled", d.enabled);
+    d.bins = s.getInt("bins", d.bins, 1, 100000);
+    s.finish();
+}
+
+void readDegeneracy(YamlSection s, DegeneracyParams& d)
+{
+    d.enabled = s.getBool("enabled", d.enabled);
+    d.conditionThreshold = s.getDouble("condition_threshold", d.conditionThreshold, 1.0, 1e12);
+    s.finish();
+}
+
+void readKeyframes(YamlSection s, KeyframeParams& k)
+{
+    k.translation = s.getDouble("translation", k.translation, 0.0, 1000.0);
+    k.rotation = s.getDouble("rotation", k.rotation, 0.0, M_PI);
+    s.finish();
+}
+
+void readMap(YamlSection s, LocalMapParams& m)
+{
+    m.type = s.getEnum("type", m.type, {"double_buffered", "ikd_tree", "voxel_hash"});
+    m.windowHalfSize = s.getDouble("window_half_size", m.windowHalfSize, 1.0, 1e5);
+    m.recenterDistance = s.getDouble("recenter_distance", m.recenterDistance, 0.1, 1e5);
+    if (m.recenterDistance > m.windowHalfSize)
+        throw Error(s.where("recenter_distance") + ": must be <= window_half_size");
+    m.voxelLeaf = s.getDouble("voxel_leaf", m.voxelLeaf, 0.0, 10.0);
+    m.deterministic = s.getBool("deterministic", m.deterministic);
+    m.kdLeafMaxSize = s.getInt("kd_leaf_max_size", m.kdLeafMaxSize, 1, 1000);
+    m.ikdDeleteRatio = s.getDouble("ikd_delete_ratio", m.ikdDeleteRatio, 0.01, 0.99);
+    m.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", m.ikdBalanceRatio, 0.5, 0.99);
+    m.voxelSize = s.getDouble("voxel_size", m.voxelSize, 0.01, 100.0);
+    m.voxelMaxPoints = s.getInt("voxel_max_points", m.voxelMaxPoints, 1, 65535);
+    s.finish();
+}
+
+void readRecovery(YamlSection s, RecoveryParams& r)
+{
+    r.enabled = s.getBool("enabled", r.enabled);
+    r.minInlierRatio = s.getDouble("min_inlier_ratio", r.minInlierRatio, 0.0, 1.0);
+    r.relativeInlierDrop = s.getDouble("relative_inlier_drop", r.relativeInlierDrop, 0.0, 1.0);
+    r.yawStepDeg = s.getDouble("yaw_step_deg", r.yawStepDeg, 0.0, 180.0);
+    r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
+    r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
+    s.finish();
+}
 }  // namespace
 
 OdometryParams parseOdometryParams(const std::string& text, const std::string& origin)
@@ -87,121 +211,17 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     p.threads = top.getInt("threads", p.threads, 1, 64);
     p.motionModel = top.getEnum("motion_model", p.motionModel, {"constant_velocity", "none"});
     p.minPoints = top.getInt("min_points", p.minPoints, 6, 10000000);
-    {
-        auto s = top.section("preprocess");
-        auto& pp = p.preprocess;
-        pp.range.min_range = s.getDouble("min_range", pp.range.min_range, 0.0, 1000.0);
-        pp.range.max_range = s.getDouble("max_range", pp.range.max_range, 0.01, 10000.0);
-        if (pp.range.max_range <= pp.range.min_range)
-            throw Error(s.where("max_range") + ": must be greater than min_range");
-        auto v = s.section("voxel");
-        pp.voxel.n_desired = v.getInt("n_desired", pp.voxel.n_desired, 10, 10000000);
-        pp.voxel.initial_leaf = v.getDouble("initial_leaf", pp.voxel.initial_leaf, 1e-4, 100.0);
-        pp.voxel.min_leaf = v.getDouble("min_leaf", pp.voxel.min_leaf, 1e-4, 100.0);
-        pp.voxel.max_leaf = v.getDouble("max_leaf", pp.voxel.max_leaf, 1e-4, 100.0);
-        if (pp.voxel.max_leaf < pp.voxel.min_leaf)
-            throw Error(v.where("max_leaf") + ": must be >= min_leaf");
-        pp.voxel.adaptive = v.getBool("adaptive", pp.voxel.adaptive);
-        pp.voxel.gain = v.getDouble("gain", pp.voxel.gain, 0.01, 2.0);
-        pp.voxel.max_passes = v.getInt("max_passes", pp.voxel.max_passes, 1, 10);
-        pp.voxel.tolerance = v.getDouble("tolerance", pp.voxel.tolerance, 0.0, 1.0);
-        v.finish();
-        auto n = s.section("normals");
-        pp.normals.k = n.getInt("k", pp.normals.k, 3, 200);
-        pp.normals.radius = n.getDouble("radius", pp.normals.radius, 0.0, 100.0);
-        n.finish();
-        s.finish();
-    }
-    {
-        auto s = top.section("body_filter");
-        auto& b = p.bodyFilter;
-        b.enabled = s.getBool("enabled", b.enabled);
-        b.minX = s.getDouble("min_x", b.minX, -100, 100);
-        b.minY = s.getDouble("min_y", b.minY, -100, 100);
-        b.minZ = s.getDouble("min_z", b.minZ, -100, 100);
-        b.maxX = s.getDouble("max_x", b.maxX, -100, 100);
-        b.maxY = s.getDouble("max_y", b.maxY, -100, 100);
-        b.maxZ = s.getDouble("max_z", b.maxZ, -100, 100);
-        b.yaw = s.getDouble("yaw", b.yaw, -M_PI, M_PI);
-        if (b.minX > b.maxX || b.minY > b.maxY || b.minZ > b.maxZ)
-            throw Error(s.where("min_x") + ": the box min must be <= max on every axis");
-        s.finish();
-    }
-    {
-        auto s = top.section("lidars");
-        auto& l = p.lidars;
-        l.syncTolerance = s.getDouble("sync_tolerance", l.syncTolerance, 0.0, 10.0);
-        l.healthTimeout = s.getDouble("health_timeout", l.healthTimeout, 1e-3, 3600.0);
-        const std::string expected = s.getString("expected", "");
-        l.expectedLidars.clear();
-        std::stringstream ss(expected);
-        std::string item;
-        while (std::getline(ss, item, ','))
-        {
-            const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
-            if (b != std::string::npos) l.expectedLidars.push_back(item.substr(b, e - b + 1));
-        }
-        s.finish();
-    }
-    {
-        auto s = top.section("priors");
-        auto& r = p.priors;
-        r.useOdometry = s.getBool("use_odometry", r.useOdometry);
-        r.useImu = s.getBool("use_imu", r.useImu);
-        r.imuYawOnly = s.getBool("imu_yaw_only", r.imuYawOnly);
-        r.freshness = s.getDouble("freshness", r.freshness, 1e-3, 60.0);
-        r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
-        r.gravitySigma = s.getDouble("gravity_sigma", r.gravitySigma, 0.0, 1.0);
-        s.finish();
-    }
-    {
-        auto s = top.section("deskew");
-        p.deskew.enabled = s.getBool("enabled", p.deskew.enabled);
-        p.deskew.bins = s.getInt("bins", p.deskew.bins, 1, 100000);
-        s.finish();
-    }
-    {
-        auto s = top.section("degeneracy");
-        p.degeneracy.enabled = s.getBool("enabled", p.degeneracy.enabled);
-        p.degeneracy.conditionThreshold =
-            s.getDouble("condition_threshold", p.degeneracy.conditionThreshold, 1.0, 1e12);
-        s.finish();
-    }
+    readPreprocess(top.section("preprocess"), p.preprocess);
+    readBodyFilter(top.section("body_filter"), p.bodyFilter);
+    readLidars(top.section("lidars"), p.lidars);
+    readPriors(top.section("priors"), p.priors);
+    readDeskew(top.section("deskew"), p.deskew);
+    readDegeneracy(top.section("degeneracy"), p.degeneracy);
     readRegistration(top.section("scan_to_scan"), p.scanToScan);
     readRegistration(top.section("scan_to_map"), p.scanToMap);
-    {
-        auto s = top.section("keyframes");
-        p.keyframes.translation = s.getDouble("translation", p.keyframes.translation, 0.0, 1000.0);
-        p.keyframes.rotation = s.getDouble("rotation", p.keyframes.rotation, 0.0, M_PI);
-        s.finish();
-    }
-    {
-        auto s = top.section("map");
-        p.map.type = s.getEnum("type", p.map.type, {"double_buffered", "ikd_tree", "voxel_hash"});
-        p.map.windowHalfSize = s.getDouble("window_half_size", p.map.windowHalfSize, 1.0, 1e5);
-        p.map.recenterDistance = s.getDouble("recenter_distance", p.map.recenterDistance, 0.1, 1e5);
-        if (p.map.recenterDistance > p.map.windowHalfSize)
-            throw Error(s.where("recenter_distance") + ": must be <= window_half_size");
-        p.map.voxelLeaf = s.getDouble("voxel_leaf", p.map.voxelLeaf, 0.0, 10.0);
-        p.map.deterministic = s.getBool("deterministic", p.map.deterministic);
-        p.map.kdLeafMaxSize = s.getInt("kd_leaf_max_size", p.map.kdLeafMaxSize, 1, 1000);
-        p.map.ikdDeleteRatio = s.getDouble("ikd_delete_ratio", p.map.ikdDeleteRatio, 0.01, 0.99);
-        p.map.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", p.map.ikdBalanceRatio, 0.5, 0.99);
-        p.map.voxelSize = s.getDouble("voxel_size", p.map.voxelSize, 0.01, 100.0);
-        p.map.voxelMaxPoints = s.getInt("voxel_max_points", p.map.voxelMaxPoints, 1, 65535);
-        s.finish();
-    }
-    {
-        auto s = top.section("recovery");
-        auto& r = p.recovery;
-        r.enabled = s.getBool("enabled", r.enabled);
-        r.minInlierRatio = s.getDouble("min_inlier_ratio", r.minInlierRatio, 0.0, 1.0);
-        r.relativeInlierDrop = s.getDouble("relative_inlier_drop", r.relativeInlierDrop, 0.0, 1.0);
-        r.yawStepDeg = s.getDouble("yaw_step_deg", r.yawStepDeg, 0.0, 180.0);
-        r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
-        r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
-        s.finish();
-    }
+    readKeyframes(top.section("keyframes"), p.keyframes);
+    readMap(top.section("map"), p.map);
+    readRecovery(top.section("recovery"), p.recovery);
     top.finish();
     p.validate();
     return p;
