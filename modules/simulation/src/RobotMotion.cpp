@@ -10,7 +10,28 @@ namespace locus::simulation
 namespace
 {
 constexpr double kDeg = M_PI / 180;
+
+/// Range checks of every parameter but spinEvery (whose bound depends on the speed profile).
+void checkMotionParams(const MotionParams& p)
+{
+    if (!(p.speed > 0.05 && p.speed <= 20))
+        throw Error("motion speed " + std::to_string(p.speed) + ": must be in (0.05, 20] m/s");
+    if (!(p.rampTime >= 0.5 && p.rampTime <= 60))
+        throw Error("motion rampTime " + std::to_string(p.rampTime) + ": must be in [0.5, 60] s");
+    if (!(p.standStill >= 0 && p.standStill <= 600))
+        throw Error("motion standStill " + std::to_string(p.standStill) +
+                    ": must be in [0, 600] s");
+    if (!(p.maxTurnRateDeg >= 1 && p.maxTurnRateDeg <= 360))
+        throw Error("motion maxTurnRateDeg " + std::to_string(p.maxTurnRateDeg) +
+                    ": must be in [1, 360] deg/s");
+    if (!(p.spinYawRateDeg >= 0 && p.spinYawRateDeg <= 720))
+        throw Error("motion spinYawRateDeg " + std::to_string(p.spinYawRateDeg) +
+                    ": must be in [0, 720] deg/s");
+    if (!(p.spinRampTime >= 0.05 && p.spinRampTime <= 10))
+        throw Error("motion spinRampTime " + std::to_string(p.spinRampTime) +
+                    ": must be in [0.05, 10] s");
 }
+}  // namespace
 
 double RobotMotion::rampDuration(double dv) const
 {
@@ -47,32 +68,11 @@ std::vector<RobotMotion::Zone> RobotMotion::slowZones(double vCruise) const
     return zones;
 }
 
-RobotMotion::RobotMotion(const World& world, const MotionParams& params)
-    : params_(params),
-      line_(world.centreLine()),
-      sStart_(world.robotStart()),
-      sEnd_(world.robotEnd())
+double RobotMotion::peakSpeed() const
 {
-    const MotionParams& p = params_;
-    if (!(p.speed > 0.05 && p.speed <= 20))
-        throw Error("motion speed " + std::to_string(p.speed) + ": must be in (0.05, 20] m/s");
-    if (!(p.rampTime >= 0.5 && p.rampTime <= 60))
-        throw Error("motion rampTime " + std::to_string(p.rampTime) + ": must be in [0.5, 60] s");
-    if (!(p.standStill >= 0 && p.standStill <= 600))
-        throw Error("motion standStill " + std::to_string(p.standStill) +
-                    ": must be in [0, 600] s");
-    if (!(p.maxTurnRateDeg >= 1 && p.maxTurnRateDeg <= 360))
-        throw Error("motion maxTurnRateDeg " + std::to_string(p.maxTurnRateDeg) +
-                    ": must be in [1, 360] deg/s");
-    if (!(p.spinYawRateDeg >= 0 && p.spinYawRateDeg <= 720))
-        throw Error("motion spinYawRateDeg " + std::to_string(p.spinYawRateDeg) +
-                    ": must be in [0, 720] deg/s");
-    if (!(p.spinRampTime >= 0.05 && p.spinRampTime <= 10))
-        throw Error("motion spinRampTime " + std::to_string(p.spinRampTime) +
-                    ": must be in [0.05, 10] s");
     // A run too short to reach the cruise speed peaks at the speed whose speed-up and slow-down
     // ramps together cover it.
-    double vc = p.speed;
+    double vc = params_.speed;
     const double length = sEnd_ - sStart_;
     if (vc * rampDuration(vc) > length)
     {
@@ -84,20 +84,20 @@ RobotMotion::RobotMotion(const World& world, const MotionParams& params)
         }
         vc = lo;
     }
-    const double rampDist = 0.5 * vc * rampDuration(vc);
-    if (p.spinYawRateDeg > 0 && !(p.spinEvery >= 2 * rampDist + 1))
-        throw Error("motion spinEvery " + std::to_string(p.spinEvery) + ": must be at least " +
-                    std::to_string(2 * rampDist + 1) + " m (room to stop and restart)");
+    return vc;
+}
 
+std::vector<RobotMotion::Zone> RobotMotion::mergedSlowZones(double vCruise) const
+{
     // Slow zones in bends, merged when there is no room to speed up in between.
     std::vector<Zone> zones;
-    for (const Zone& z : slowZones(vc))
+    for (const Zone& z : slowZones(vCruise))
     {
         if (!zones.empty())
         {
             Zone& last = zones.back();
-            const double need = 0.5 * (last.v + vc) * rampDuration(vc - last.v) +
-                                0.5 * (z.v + vc) * rampDuration(vc - z.v);
+            const double need = 0.5 * (last.v + vCruise) * rampDuration(vCruise - last.v) +
+                                0.5 * (z.v + vCruise) * rampDuration(vCruise - z.v);
             if (z.a - last.b < need)
             {
                 last.b = z.b;
@@ -107,33 +107,41 @@ RobotMotion::RobotMotion(const World& world, const MotionParams& params)
         }
         zones.push_back(z);
     }
-    // Spins where the path is straight and level, away from slow zones.
-    if (p.spinYawRateDeg > 0)
-    {
-        auto calm = [&](double s)
-        {
-            for (double u = s - rampDist - 2; u <= s + rampDist + 2; u += 0.25)
-            {
-                const double hRate = std::abs(line_.heading().eval(u).d1);
-                if (hRate > 0.002 || std::abs(line_.pitch().value(u)) > 0.5 * kDeg ||
-                    std::abs(line_.pitch().eval(u).d1) > 0.002)
-                    return false;
-            }
-            for (const Zone& z : zones)
-                if (s > z.a - rampDist - 2 && s < z.b + rampDist + 2) return false;
-            return true;
-        };
-        for (double s = sStart_ + p.spinEvery; s < sEnd_ - rampDist - 2; s += p.spinEvery)
-            for (double shift = 0; shift <= 10; shift += 1)
-                if (s + shift < sEnd_ - rampDist - 2 && calm(s + shift) &&
-                    (spins_.empty() || s + shift - spins_.back() > 2 * rampDist + 1))
-                {
-                    spins_.push_back(s + shift);
-                    break;
-                }
-    }
+    return zones;
+}
 
+bool RobotMotion::calmForSpin(double s, double rampDist, const std::vector<Zone>& zones) const
+{
+    for (double u = s - rampDist - 2; u <= s + rampDist + 2; u += 0.25)
+    {
+        const double hRate = std::abs(line_.heading().eval(u).d1);
+        if (hRate > 0.002 || std::abs(line_.pitch().value(u)) > 0.5 * kDeg ||
+            std::abs(line_.pitch().eval(u).d1) > 0.002)
+            return false;
+    }
+    for (const Zone& z : zones)
+        if (s > z.a - rampDist - 2 && s < z.b + rampDist + 2) return false;
+    return true;
+}
+
+void RobotMotion::placeSpins(const std::vector<Zone>& zones, double rampDist)
+{
+    // Spins where the path is straight and level, away from slow zones.
+    const double every = params_.spinEvery;
+    for (double s = sStart_ + every; s < sEnd_ - rampDist - 2; s += every)
+        for (double shift = 0; shift <= 10; shift += 1)
+            if (s + shift < sEnd_ - rampDist - 2 && calmForSpin(s + shift, rampDist, zones) &&
+                (spins_.empty() || s + shift - spins_.back() > 2 * rampDist + 1))
+            {
+                spins_.push_back(s + shift);
+                break;
+            }
+}
+
+void RobotMotion::buildSpeedProfile(const std::vector<Zone>& zones, double vCruise, double rampDist)
+{
     // Speed profile in time.
+    const MotionParams& p = params_;
     double t = p.standStill, s = sStart_, v = 0;
     auto ramp = [&](double vTo)
     {
@@ -151,7 +159,7 @@ RobotMotion::RobotMotion(const World& world, const MotionParams& params)
             s = sTarget;
         }
     };
-    ramp(vc);
+    ramp(vCruise);
     std::size_t zi = 0, si = 0;
     double spinSign = 1;
     while (zi < zones.size() || si < spins_.size())
@@ -165,26 +173,49 @@ RobotMotion::RobotMotion(const World& world, const MotionParams& params)
             cruiseTo(z.a - 0.5 * (v + z.v) * rampDuration(z.v - v));
             ramp(z.v);
             cruiseTo(std::min(z.b, sEnd_ - 0.5 * v * rampDuration(v)));
-            if (z.b < sEnd_ - rampDist) ramp(vc);
+            if (z.b < sEnd_ - rampDist) ramp(vCruise);
         }
         else
         {
             const double sp = spins_[si++];
             cruiseTo(sp - 0.5 * v * rampDuration(v));
             ramp(0);
-            // Smooth yaw-rate step up, hold, step down: total angle 2 pi.
-            const double rate = p.spinYawRateDeg * kDeg, Tr = p.spinRampTime;
-            const double hold = 2 * M_PI / rate - Tr;
-            yawRate_.addStep(t, Tr, spinSign * rate);
-            yawRate_.addStep(t + Tr + std::max(0.0, hold), Tr, -spinSign * rate);
-            t += 2 * Tr + std::max(0.0, hold) + 0.2;
+            t = addSpin(t, spinSign);
             spinSign = -spinSign;
-            ramp(vc);
+            ramp(vCruise);
         }
     }
     cruiseTo(sEnd_ - 0.5 * v * rampDuration(v));
     ramp(0);
     duration_ = t + p.standStill;
+}
+
+double RobotMotion::addSpin(double t, double sign)
+{
+    // Smooth yaw-rate step up, hold, step down: total angle 2 pi.
+    const double rate = params_.spinYawRateDeg * kDeg, Tr = params_.spinRampTime;
+    const double hold = 2 * M_PI / rate - Tr;
+    yawRate_.addStep(t, Tr, sign * rate);
+    yawRate_.addStep(t + Tr + std::max(0.0, hold), Tr, -sign * rate);
+    return t + (2 * Tr + std::max(0.0, hold) + 0.2);
+}
+
+RobotMotion::RobotMotion(const World& world, const MotionParams& params)
+    : params_(params),
+      line_(world.centreLine()),
+      sStart_(world.robotStart()),
+      sEnd_(world.robotEnd())
+{
+    checkMotionParams(params_);
+    const double vc = peakSpeed();
+    const double rampDist = 0.5 * vc * rampDuration(vc);
+    if (params_.spinYawRateDeg > 0 && !(params_.spinEvery >= 2 * rampDist + 1))
+        throw Error("motion spinEvery " + std::to_string(params_.spinEvery) +
+                    ": must be at least " + std::to_string(2 * rampDist + 1) +
+                    " m (room to stop and restart)");
+    const std::vector<Zone> zones = mergedSlowZones(vc);
+    if (params_.spinYawRateDeg > 0) placeSpins(zones, rampDist);
+    buildSpeedProfile(zones, vc, rampDist);
 }
 
 double RobotMotion::distance(double t) const

@@ -65,6 +65,14 @@ class RobotMotion
     };
     std::vector<Zone> slowZones(double vCruise) const;
     double rampDuration(double dv) const;
+    // Construction steps, in order.
+    double peakSpeed() const;  ///< the cruise speed, or less on a run too short to reach it
+    std::vector<Zone> mergedSlowZones(double vCruise) const;
+    bool calmForSpin(double s, double rampDist, const std::vector<Zone>& zones) const;
+    void placeSpins(const std::vector<Zone>& zones, double rampDist);
+    void buildSpeedProfile(const std::vector<Zone>& zones, double vCruise, double rampDist);
+    /// Adds one on-the-spot turn starting at t (direction `sign`); returns when it ends.
+    double addSpin(double t, double sign);
 
     MotionParams params_;
     CentreLine line_;
