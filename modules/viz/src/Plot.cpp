@@ -65,16 +65,37 @@ void drawDashed(mrpt::img::CImage& img, const std::vector<Eigen::Vector2d>& pts,
         }
     }
 }
-}  // namespace
 
-Eigen::Vector2d PlotAxes::toPixel(double x, double y) const
+/// Finite data extent of all series; throws if a series has mismatched x and y lengths.
+void dataExtent(const std::vector<PlotSeries>& series, Range& rx, Range& ry)
 {
-    return {left + (x - xMin) / (xMax - xMin) * (right - left),
-            bottom - (y - yMin) / (yMax - yMin) * (bottom - top)};
+    for (const auto& s : series)
+    {
+        if (s.x.size() != s.y.size())
+            throw Error("plot series '" + s.label + "': " + std::to_string(s.x.size()) +
+                        " x values but " + std::to_string(s.y.size()) + " y values");
+        for (std::size_t i = 0; i < s.x.size(); i++)
+            if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+            {
+                rx.add(s.x[i]);
+                ry.add(s.y[i]);
+            }
+    }
 }
 
-mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOptions& opt,
-                             PlotAxes* axesOut)
+/// Grows the range whose units per pixel are smaller, around its centre.
+void equalizeScale(const PlotAxes& ax, std::pair<double, double>& xr, std::pair<double, double>& yr)
+{
+    const double ux = (xr.second - xr.first) / (ax.right - ax.left);
+    const double uy = (yr.second - yr.first) / (ax.bottom - ax.top);
+    const double u = std::max(ux, uy);
+    const double cx = 0.5 * (xr.first + xr.second), cy = 0.5 * (yr.first + yr.second);
+    xr = {cx - 0.5 * u * (ax.right - ax.left), cx + 0.5 * u * (ax.right - ax.left)};
+    yr = {cy - 0.5 * u * (ax.bottom - ax.top), cy + 0.5 * u * (ax.bottom - ax.top)};
+}
+
+/// The plot area (from the margins) and the data ranges shown in it; throws on bad options.
+PlotAxes fitAxes(const std::vector<PlotSeries>& series, const PlotOptions& opt)
 {
     if (opt.width < 100 || opt.height < 100 || opt.width > 8192 || opt.height > 8192)
         throw Error("plot size: " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
@@ -88,47 +109,38 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
         ax.right - ax.left < 20 || ax.bottom - ax.top < 20)
         throw Error("plot margins: leave no plot area");
     Range rx, ry;
-    for (const auto& s : series)
-    {
-        if (s.x.size() != s.y.size())
-            throw Error("plot series '" + s.label + "': " + std::to_string(s.x.size()) +
-                        " x values but " + std::to_string(s.y.size()) + " y values");
-        for (std::size_t i = 0; i < s.x.size(); i++)
-            if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
-            {
-                rx.add(s.x[i]);
-                ry.add(s.y[i]);
-            }
-    }
+    dataExtent(series, rx, ry);
     if (opt.yIncludesZero && ry.valid()) ry.add(0.0);
     auto xr = opt.xRange ? *opt.xRange : autoRange(rx, opt.equalAspect ? opt.padFraction : 0.0);
     auto yr = opt.yRange ? *opt.yRange : autoRange(ry, opt.padFraction);
     if (opt.yIncludesZero && !opt.yRange && ry.valid() && ry.lo >= 0) yr.first = 0;
     checkRange(xr, "x");
     checkRange(yr, "y");
-    if (opt.equalAspect)
-    {
-        // Grow the range whose units per pixel are smaller, around its centre.
-        const double ux = (xr.second - xr.first) / (ax.right - ax.left);
-        const double uy = (yr.second - yr.first) / (ax.bottom - ax.top);
-        const double u = std::max(ux, uy);
-        const double cx = 0.5 * (xr.first + xr.second), cy = 0.5 * (yr.first + yr.second);
-        xr = {cx - 0.5 * u * (ax.right - ax.left), cx + 0.5 * u * (ax.right - ax.left)};
-        yr = {cy - 0.5 * u * (ax.bottom - ax.top), cy + 0.5 * u * (ax.bottom - ax.top)};
-    }
+    if (opt.equalAspect) equalizeScale(ax, xr, yr);
     ax.xMin = xr.first;
     ax.xMax = xr.second;
     ax.yMin = yr.first;
     ax.yMax = yr.second;
+    return ax;
+}
 
-    mrpt::img::CImage img(opt.width, opt.height, mrpt::img::CH_RGB);
-    img.filledRectangle(0, 0, opt.width - 1, opt.height - 1, kWhite);
-    const detail::Font font = detail::fontForWidth(std::max(opt.width, 700));
-    const detail::Font small = {"6x13", 6, 13};
-    const int L = static_cast<int>(ax.left), R = static_cast<int>(ax.right) - 1;
-    const int T = static_cast<int>(ax.top), B = static_cast<int>(ax.bottom) - 1;
+/// The plot area's frame in whole pixels (inclusive).
+struct PixelFrame
+{
+    int L, R, T, B;
+};
 
-    // Grid and ticks at round values.
+PixelFrame pixelFrame(const PlotAxes& ax)
+{
+    return {static_cast<int>(ax.left), static_cast<int>(ax.right) - 1, static_cast<int>(ax.top),
+            static_cast<int>(ax.bottom) - 1};
+}
+
+/// Grid lines and labelled ticks at round values, and the frame; returns the widest y tick
+/// label (pixels).
+int drawGridAndTicks(mrpt::img::CImage& img, const PlotAxes& ax, const detail::Font& font)
+{
+    const auto [L, R, T, B] = pixelFrame(ax);
     const double xs = detail::niceStep((ax.xMax - ax.xMin) / std::max(2.0, (R - L) / 110.0));
     const double ys = detail::niceStep((ax.yMax - ax.yMin) / std::max(2.0, (B - T) / 70.0));
     // A tick within a pixel of the frame (e.g. at the range end) is drawn on the frame.
@@ -158,8 +170,16 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
         detail::drawText(img, L - 8 - detail::textWidth(s, font), y - font.h / 2, s, kAxis, font);
     }
     img.rectangle(L, T, R, B, kAxis, 1);
+    return yTickW;
+}
 
-    // Data, clipped to the plot area by drawing on a copy of the area only.
+/// The series, clipped to the plot area by drawing on a copy of the area only; returns the
+/// legend entries of the labelled ones.
+std::vector<detail::LegendEntry> drawSeries(mrpt::img::CImage& img,
+                                            const std::vector<PlotSeries>& series,
+                                            const PlotAxes& ax)
+{
+    const auto [L, R, T, B] = pixelFrame(ax);
     std::vector<Eigen::Vector2d> px;
     std::vector<detail::LegendEntry> legend;
     mrpt::img::CImage area(R - L + 1, B - T + 1, mrpt::img::CH_RGB);
@@ -184,7 +204,14 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
     }
     img.drawImage(L, T, area);
     img.rectangle(L, T, R, B, kAxis, 1);
+    return legend;
+}
 
+/// Title above the plot area, x label below it, y label left of the tick labels.
+void drawAxisLabels(mrpt::img::CImage& img, const PlotOptions& opt, const PlotAxes& ax, int yTickW,
+                    const detail::Font& font)
+{
+    const auto [L, R, T, B] = pixelFrame(ax);
     if (!opt.title.empty())
         detail::drawText(img, (opt.width - detail::textWidth(opt.title, font)) / 2,
                          std::max(2, T / 2 - font.h / 2), opt.title, kBlack, font);
@@ -196,34 +223,59 @@ mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOp
         detail::drawTextVertical(img, std::max(2, L - 16 - yTickW - font.h),
                                  (T + B - detail::textWidth(opt.yLabel, font)) / 2, opt.yLabel,
                                  kBlack, font);
-    if (opt.legend && !legend.empty())
-    {
-        // The corner of the plot area whose legend box would hide the fewest data pixels.
-        const detail::Font& lf = opt.width < 500 ? small : font;
-        const Eigen::Vector2i size = detail::legendSize(legend, lf);
-        const int m = 8;
-        const int xs0[2] = {L + m, R - m - size.x()}, ys0[2] = {T + m, B - m - size.y()};
-        int bestX = xs0[1], bestY = ys0[0];
-        long best = -1;
-        for (const int cy : {ys0[0], ys0[1]})
-            for (const int cx : {xs0[1], xs0[0]})
-            {
-                long covered = 0;
-                for (int v = std::max(cy, T); v < std::min(cy + size.y(), B); v++)
-                    for (int u = std::max(cx, L); u < std::min(cx + size.x(), R); u++)
-                    {
-                        const auto* p = img.ptr<std::uint8_t>(u, v);
-                        covered += (p[0] != p[1] || p[1] != p[2] || p[0] < 200);  // data colour
-                    }
-                if (best < 0 || covered < best)
+}
+
+/// The legend in the corner of the plot area whose box would hide the fewest data pixels.
+void drawLegendInEmptiestCorner(mrpt::img::CImage& img,
+                                const std::vector<detail::LegendEntry>& legend, const PlotAxes& ax,
+                                const detail::Font& lf)
+{
+    const auto [L, R, T, B] = pixelFrame(ax);
+    const Eigen::Vector2i size = detail::legendSize(legend, lf);
+    const int m = 8;
+    const int xs0[2] = {L + m, R - m - size.x()}, ys0[2] = {T + m, B - m - size.y()};
+    int bestX = xs0[1], bestY = ys0[0];
+    long best = -1;
+    for (const int cy : {ys0[0], ys0[1]})
+        for (const int cx : {xs0[1], xs0[0]})
+        {
+            long covered = 0;
+            for (int v = std::max(cy, T); v < std::min(cy + size.y(), B); v++)
+                for (int u = std::max(cx, L); u < std::min(cx + size.x(), R); u++)
                 {
-                    best = covered;
-                    bestX = cx;
-                    bestY = cy;
+                    const auto* p = img.ptr<std::uint8_t>(u, v);
+                    covered += (p[0] != p[1] || p[1] != p[2] || p[0] < 200);  // data colour
                 }
+            if (best < 0 || covered < best)
+            {
+                best = covered;
+                bestX = cx;
+                bestY = cy;
             }
-        detail::drawLegend(img, bestX, bestY, legend, lf, kBlack, kWhite, 0.85, false);
-    }
+        }
+    detail::drawLegend(img, bestX, bestY, legend, lf, kBlack, kWhite, 0.85, false);
+}
+}  // namespace
+
+Eigen::Vector2d PlotAxes::toPixel(double x, double y) const
+{
+    return {left + (x - xMin) / (xMax - xMin) * (right - left),
+            bottom - (y - yMin) / (yMax - yMin) * (bottom - top)};
+}
+
+mrpt::img::CImage plotSeries(const std::vector<PlotSeries>& series, const PlotOptions& opt,
+                             PlotAxes* axesOut)
+{
+    const PlotAxes ax = fitAxes(series, opt);
+    mrpt::img::CImage img(opt.width, opt.height, mrpt::img::CH_RGB);
+    img.filledRectangle(0, 0, opt.width - 1, opt.height - 1, kWhite);
+    const detail::Font font = detail::fontForWidth(std::max(opt.width, 700));
+    const detail::Font small = {"6x13", 6, 13};
+    const int yTickW = drawGridAndTicks(img, ax, font);
+    const std::vector<detail::LegendEntry> legend = drawSeries(img, series, ax);
+    drawAxisLabels(img, opt, ax, yTickW, font);
+    if (opt.legend && !legend.empty())
+        drawLegendInEmptiestCorner(img, legend, ax, opt.width < 500 ? small : font);
     if (axesOut) *axesOut = ax;
     return img;
 }
