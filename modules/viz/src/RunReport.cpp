@@ -107,14 +107,9 @@ struct Section
     std::string note;
 };
 
-}  // namespace
-
-RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
+/// Summary rows: the caller's, then figures from the per-scan stats and the estimate.
+Section summarySection(const RunReportInputs& in)
 {
-    ensureDirectory(dir);
-    RunReportFiles files;
-    std::vector<Section> sections;
-
     Section summary{"Summary", in.summary, {}, {}, {}};
     if (!in.stats.empty())
     {
@@ -154,29 +149,41 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
         summary.rows.push_back({"poses", std::to_string(in.estimate.size())});
         summary.rows.push_back({"path length (m)", fmt("%.2f", len)});
     }
+    return summary;
+}
 
-    Section traj{"Trajectory", {}, {}, {}, {}};
-    Section ape{"Accuracy against the ground truth", {}, {}, {}, {}};
+/// APE / relative-error rows of an evaluation.
+std::vector<std::pair<std::string, std::string>> accuracyRows(const EvalResult& r)
+{
+    std::vector<std::pair<std::string, std::string>> rows = {
+        {"alignment", alignmentName(r.alignment)},
+        {"matched poses", std::to_string(r.matched) + " of " + std::to_string(r.estPoses)},
+        {"APE translation RMSE / mean / max (m)", fmt("%.4f", r.ape.transRmse) + " / " +
+                                                      fmt("%.4f", r.ape.transMean) + " / " +
+                                                      fmt("%.4f", r.ape.transMax)},
+        {"APE rotation mean / max (deg)",
+         fmt("%.3f", r.ape.rotMeanDeg) + " / " + fmt("%.3f", r.ape.rotMaxDeg)},
+        {"ground-truth path length (m)", fmt("%.2f", r.gtPathLength)}};
+    for (const auto& s : r.relative)
+        rows.push_back({"relative error over " + fmt("%g", s.length) + " m",
+                        fmt("%.3f", s.transPercent) + " % / " + fmt("%.4f", s.rotDegPerM) +
+                            " deg/m (" + std::to_string(s.segments) + " segments)"});
+    return rows;
+}
+
+/// The trajectory plot, and the accuracy against the ground truth when there is one. A failed
+/// evaluation is a warning (in `warnings` and the section's note); the plot then shows the
+/// estimate alone.
+void trajectoryAndAccuracySections(const std::string& dir, const RunReportInputs& in, Section& traj,
+                                   Section& ape, std::vector<std::string>& warnings)
+{
     bool evaluated = false;
     if (!in.groundTruth.empty() && !in.estimate.empty())
     {
         try
         {
             const EvalResult r = evaluate(in.groundTruth, in.estimate, in.eval);
-            ape.rows = {
-                {"alignment", alignmentName(r.alignment)},
-                {"matched poses", std::to_string(r.matched) + " of " + std::to_string(r.estPoses)},
-                {"APE translation RMSE / mean / max (m)", fmt("%.4f", r.ape.transRmse) + " / " +
-                                                              fmt("%.4f", r.ape.transMean) + " / " +
-                                                              fmt("%.4f", r.ape.transMax)},
-                {"APE rotation mean / max (deg)",
-                 fmt("%.3f", r.ape.rotMeanDeg) + " / " + fmt("%.3f", r.ape.rotMaxDeg)},
-                {"ground-truth path length (m)", fmt("%.2f", r.gtPathLength)}};
-            for (const auto& s : r.relative)
-                ape.rows.push_back({"relative error over " + fmt("%g", s.length) + " m",
-                                    fmt("%.3f", s.transPercent) + " % / " +
-                                        fmt("%.4f", s.rotDegPerM) + " deg/m (" +
-                                        std::to_string(s.segments) + " segments)"});
+            ape.rows = accuracyRows(r);
             const auto plots = writeEvalPlots(dir, r, in.estimateLabel, "ground truth");
             traj.images.push_back(plots[0]);
             ape.images.push_back(plots[1]);
@@ -184,15 +191,19 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
         }
         catch (const Error& e)
         {
-            files.warnings.push_back(std::string("evaluation against the ground truth failed: ") +
-                                     e.what());
-            ape.note = files.warnings.back();
+            warnings.push_back(std::string("evaluation against the ground truth failed: ") +
+                               e.what());
+            ape.note = warnings.back();
         }
     }
     if (!evaluated && !in.estimate.empty())
         traj.images.push_back(
             writeTrajectoryPlot(dir, {{in.estimateLabel, in.estimate, std::nullopt}}));
+}
 
+/// A snapshot rendered from the map, or the given PNG copied into `dir`.
+Section mapSection(const std::string& dir, const RunReportInputs& in)
+{
     Section map{"Map", {}, {}, {}, {}};
     if (in.map)
     {
@@ -216,21 +227,15 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
         if (ec) throw Error(in.snapshotPng + ": cannot copy into the report: " + ec.message());
         map.images.push_back({p, "Map snapshot"});
     }
+    return map;
+}
 
-    Section perf{"Per-scan statistics", {}, {}, {}, {}};
-    if (!in.stats.empty()) perf.images = writeStatsPlots(dir, in.stats, in.desiredPoints);
-
-    Section params{"Parameters", {}, {}, in.paramsText, {}};
-    if (!in.paramsSource.empty()) params.note = "From `" + in.paramsSource + "`.";
-
-    for (Section* s : {&summary, &map, &traj, &ape, &perf, &params})
-        if (!s->rows.empty() || !s->images.empty() || !s->code.empty() || !s->note.empty())
-            sections.push_back(*s);
-
-    // --- Markdown
+std::string markdownReport(const std::string& title, const std::vector<std::string>& warnings,
+                           const std::vector<Section>& sections)
+{
     std::ostringstream md;
-    md << "# " << in.title << "\n\n";
-    for (const auto& w : files.warnings) md << "> **Warning:** " << w << "\n\n";
+    md << "# " << title << "\n\n";
+    for (const auto& w : warnings) md << "> **Warning:** " << w << "\n\n";
     for (const auto& s : sections)
     {
         md << "## " << s.heading << "\n\n";
@@ -243,26 +248,26 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
             md << "\n";
         }
         for (const auto& im : s.images)
-        {
             md << "![" << im.caption << "](" << fs::path(im.path).filename().string() << ")\n\n"
                << "*" << im.caption << "*\n\n";
-            files.images.push_back(im.path);
-        }
         if (!s.code.empty())
             md << "```yaml\n" << s.code << (s.code.back() == '\n' ? "" : "\n") << "```\n\n";
     }
-    files.markdown = (fs::path(dir) / "report.md").string();
-    writeAll(files.markdown, md.str());
+    return md.str();
+}
 
-    // --- HTML (images embedded, so the one file is enough)
+/// The HTML page, images embedded, so the one file is enough.
+std::string htmlReport(const std::string& title, const std::vector<std::string>& warnings,
+                       const std::vector<Section>& sections)
+{
     std::ostringstream html;
-    html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << htmlEscape(in.title)
+    html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << htmlEscape(title)
          << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;}"
             "table{border-collapse:collapse}td{border:1px solid #ccc;padding:3px 8px}"
             "img{max-width:100%}pre{background:#f4f4f4;padding:1em;overflow:auto}"
             ".warn{color:#a00}</style></head><body>\n";
-    html << "<h1>" << htmlEscape(in.title) << "</h1>\n";
-    for (const auto& w : files.warnings)
+    html << "<h1>" << htmlEscape(title) << "</h1>\n";
+    for (const auto& w : warnings)
         html << "<p class=\"warn\"><b>Warning:</b> " << htmlEscape(w) << "</p>\n";
     for (const auto& s : sections)
     {
@@ -283,8 +288,37 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
         if (!s.code.empty()) html << "<pre>" << htmlEscape(s.code) << "</pre>\n";
     }
     html << "</body></html>\n";
+    return html.str();
+}
+
+}  // namespace
+
+RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
+{
+    ensureDirectory(dir);
+    RunReportFiles files;
+    Section summary = summarySection(in);
+    Section traj{"Trajectory", {}, {}, {}, {}};
+    Section ape{"Accuracy against the ground truth", {}, {}, {}, {}};
+    trajectoryAndAccuracySections(dir, in, traj, ape, files.warnings);
+    Section map = mapSection(dir, in);
+    Section perf{"Per-scan statistics", {}, {}, {}, {}};
+    if (!in.stats.empty()) perf.images = writeStatsPlots(dir, in.stats, in.desiredPoints);
+    Section params{"Parameters", {}, {}, in.paramsText, {}};
+    if (!in.paramsSource.empty()) params.note = "From `" + in.paramsSource + "`.";
+
+    // Empty sections are left out.
+    std::vector<Section> sections;
+    for (Section* s : {&summary, &map, &traj, &ape, &perf, &params})
+        if (!s->rows.empty() || !s->images.empty() || !s->code.empty() || !s->note.empty())
+            sections.push_back(*s);
+    for (const auto& s : sections)
+        for (const auto& im : s.images) files.images.push_back(im.path);
+
+    files.markdown = (fs::path(dir) / "report.md").string();
+    writeAll(files.markdown, markdownReport(in.title, files.warnings, sections));
     files.html = (fs::path(dir) / "report.html").string();
-    writeAll(files.html, html.str());
+    writeAll(files.html, htmlReport(in.title, files.warnings, sections));
     return files;
 }
 
