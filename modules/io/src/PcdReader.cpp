@@ -242,18 +242,11 @@ PcdHeader parseHeader(const std::string& path, detail::LineCursor& cur)
     return h;
 }
 
-}  // namespace
-
-void readPcd(const std::string& path, PointCloud& out, ReadStats* stats)
+/// Where the kept channels sit in a record: byte offsets (binary) and token columns (ascii);
+/// `recordSize` and `columns` get the record's bytes and tokens.
+detail::RecordLayout fieldLayout(const std::string& path, const PcdHeader& h,
+                                 std::size_t& recordSize, std::size_t& columns)
 {
-    thread_local std::vector<char> buf;
-    const std::size_t size = detail::readWholeFile(path, buf);
-    const char* const begin = buf.data();
-    const char* const end = begin + size;
-    detail::LineCursor cur(begin, end, 1);
-    const PcdHeader h = parseHeader(path, cur);
-
-    // Locate the channels we keep: byte offsets (binary) and token columns (ascii).
     detail::RecordLayout L;
     std::size_t offset = 0, column = 0;
     for (const auto& f : h.fields)
@@ -283,61 +276,87 @@ void readPcd(const std::string& path, PointCloud& out, ReadStats* stats)
     }
     if (!L.x.present || !L.y.present || !L.z.present)
         throw Error(path + ": PCD has no x, y and z fields");
-    const std::size_t recordSize = offset, columns = column;
+    recordSize = offset;
+    columns = column;
+    return L;
+}
+
+void reserveChannels(PointCloud& out, const detail::RecordLayout& L, std::size_t n)
+{
+    out.reserve(n);
+    if (L.intensity.present) out.intensity.reserve(n);
+    if (L.time.present) out.time.reserve(n);
+}
+
+void readBinaryPoints(const std::string& path, const PcdHeader& h, const detail::RecordLayout& L,
+                      std::size_t recordSize, const char* data, const char* end, PointCloud& out,
+                      ReadStats& st)
+{
+    const std::size_t avail = static_cast<std::size_t>(end - data);
+    if (h.points > avail / recordSize)
+        throw Error(path + ": binary data has " + std::to_string(avail) + " bytes, POINTS " +
+                    std::to_string(h.points) + " x " + std::to_string(recordSize) +
+                    " bytes needs " + std::to_string(h.points * recordSize) + " (truncated file?)");
+    const std::size_t n = h.points;
+    reserveChannels(out, L, n);
+    detail::decodeBinaryRecords(data, n, recordSize, L, out, st);
+}
+
+/// One point per line, `columns` tokens; `fileSize` bounds the reservation.
+void readAsciiPoints(const std::string& path, const PcdHeader& h, const detail::RecordLayout& L,
+                     std::size_t columns, std::size_t fileSize, detail::LineCursor& cur,
+                     PointCloud& out, ReadStats& st)
+{
+    // At least 2 bytes per ascii value: do not trust POINTS for the reservation.
+    reserveChannels(out, L, std::min<std::uint64_t>(h.points, fileSize / (2 * columns) + 1));
+    Tokens tok;
+    const char *b, *e;
+    auto value = [&](const detail::ChannelSlot& s, double& v)
+    {
+        if (!s.present) return;
+        const auto& t = tok[s.column];
+        if (!detail::parseDouble(t.first, t.second, v))
+            fail(path, cur.lineNo(), "bad number '" + detail::token(t.first, t.second) + "'");
+    };
+    for (std::uint64_t i = 0; i < h.points; i++)
+    {
+        if (!cur.nextNonBlank(b, e))
+            throw Error(path + ": ascii data has only " + std::to_string(i) + " of POINTS " +
+                        std::to_string(h.points) + " points (truncated file?)");
+        const std::size_t nt = detail::tokenize(b, e, tok);
+        if (nt != columns)
+            fail(path, cur.lineNo(),
+                 "expected " + std::to_string(columns) + " values, found " + std::to_string(nt));
+        double vx = 0, vy = 0, vz = 0, vi = 0, vt = 0;
+        value(L.x, vx);
+        value(L.y, vy);
+        value(L.z, vz);
+        value(L.intensity, vi);
+        value(L.time, vt);
+        detail::appendRecord(out, L, vx, vy, vz, vi, vt, st);
+    }
+}
+
+}  // namespace
+
+void readPcd(const std::string& path, PointCloud& out, ReadStats* stats)
+{
+    thread_local std::vector<char> buf;
+    const std::size_t size = detail::readWholeFile(path, buf);
+    const char* const begin = buf.data();
+    const char* const end = begin + size;
+    detail::LineCursor cur(begin, end, 1);
+    const PcdHeader h = parseHeader(path, cur);
+    std::size_t recordSize = 0, columns = 0;
+    const detail::RecordLayout L = fieldLayout(path, h, recordSize, columns);
 
     ReadStats st;
     st.pointsInFile = h.points;
     out.clear();
-    const char* data = cur.position();
     if (h.data == "binary")
-    {
-        const std::size_t avail = static_cast<std::size_t>(end - data);
-        if (h.points > avail / recordSize)
-            throw Error(path + ": binary data has " + std::to_string(avail) + " bytes, POINTS " +
-                        std::to_string(h.points) + " x " + std::to_string(recordSize) +
-                        " bytes needs " + std::to_string(h.points * recordSize) +
-                        " (truncated file?)");
-        const std::size_t n = h.points;
-        out.reserve(n);
-        if (L.intensity.present) out.intensity.reserve(n);
-        if (L.time.present) out.time.reserve(n);
-        detail::decodeBinaryRecords(data, n, recordSize, L, out, st);
-    }
+        readBinaryPoints(path, h, L, recordSize, cur.position(), end, out, st);
     else
-    {
-        // At least 2 bytes per ascii value: do not trust POINTS for the reservation.
-        const std::size_t n = std::min<std::uint64_t>(h.points, size / (2 * columns) + 1);
-        out.reserve(n);
-        if (L.intensity.present) out.intensity.reserve(n);
-        if (L.time.present) out.time.reserve(n);
-        Tokens tok;
-        const char *b, *e;
-        auto value = [&](const detail::ChannelSlot& s, double& v)
-        {
-            if (!s.present) return;
-            const auto& t = tok[s.column];
-            if (!detail::parseDouble(t.first, t.second, v))
-                fail(path, cur.lineNo(), "bad number '" + detail::token(t.first, t.second) + "'");
-        };
-        for (std::uint64_t i = 0; i < h.points; i++)
-        {
-            if (!cur.nextNonBlank(b, e))
-                throw Error(path + ": ascii data has only " + std::to_string(i) + " of POINTS " +
-                            std::to_string(h.points) + " points (truncated file?)");
-            const std::size_t nt = detail::tokenize(b, e, tok);
-            if (nt != columns)
-                fail(
-                    path, cur.lineNo(),
-                    "expected " + std::to_string(columns) + " values, found " + std::to_string(nt));
-            double vx = 0, vy = 0, vz = 0, vi = 0, vt = 0;
-            value(L.x, vx);
-            value(L.y, vy);
-            value(L.z, vz);
-            value(L.intensity, vi);
-            value(L.time, vt);
-            detail::appendRecord(out, L, vx, vy, vz, vi, vt, st);
-        }
-    }
+        readAsciiPoints(path, h, L, columns, size, cur, out, st);
     if (stats) *stats = st;
 }
 
