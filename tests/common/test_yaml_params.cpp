@@ -1,8 +1,15 @@
 #include <gtest/gtest.h>
 #include <locus/common/Error.h>
 #include <locus/common/YamlParams.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <functional>
+#include <thread>
+#include <vector>
 
 using locus::YamlSection;
 
@@ -82,4 +89,139 @@ TEST(YamlParams, MalformedYamlIsAnError)
     EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
     EXPECT_NE(errorOf([] { locus::loadYamlFile("/nonexistent/p.yaml"); }).find("cannot open"),
               std::string::npos);
+}
+
+TEST(YamlParams, SyntaxErrorsNameLineAndColumn)
+{
+    // libfyaml's message at its position (1-based line and column).
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"threads: 1\n  bad indent: [\n",
+         "t.yaml:1:10: malformed YAML: invalid multiline plain key"},
+        {"a: 'x\n", "t.yaml:1:5: malformed YAML: single-quoted scalar without closing quote"},
+        {"a: 1\nb: \"x\n",
+         "t.yaml:2:5: malformed YAML: double-quoted scalar without closing quote"},
+        {"a: 1\nb: 2\nc: x: 1\n",
+         "t.yaml:3:5: malformed YAML: invalid nested block mapping on the same line"},
+        {"a: [1]]\n",
+         "t.yaml:1:7: malformed YAML: flow sequence with invalid extra closing bracket"},
+        {std::string("a: \x01\x02\xff\xfe\n"),
+         "t.yaml:1:4: malformed YAML: plain scalar is malformed UTF8"},
+        {std::string(100, '[') + std::string(100, ']'),
+         "t.yaml:1:64: malformed YAML: Max depth (64) exceeded"},
+    };
+    for (const auto& [text, message] : cases)
+        EXPECT_EQ(errorOf([&] { locus::parseYamlText(text, "t.yaml"); }), message) << text;
+}
+
+TEST(YamlParams, ScalarsNullsAndEmptyValues)
+{
+    auto s = sec("a: ~\nb: null\nc: 'null'\nd: \"~\"\ne: ''\nf: |\n  two\n  lines\n");
+    EXPECT_DOUBLE_EQ(s.getDouble("a", 2.5, 0, 10), 2.5);  // null: the default
+    EXPECT_EQ(s.getString("b", "dflt"), "dflt");
+    EXPECT_EQ(s.getString("c", "dflt"), "null");  // quoted: the text
+    EXPECT_EQ(s.getString("d", "dflt"), "~");
+    EXPECT_EQ(s.getString("e", "dflt"), "");
+    EXPECT_EQ(s.getString("f", ""), "two\nlines");
+    EXPECT_NO_THROW(s.finish());
+    // A key without any value is a forgotten value, not a default.
+    EXPECT_EQ(errorOf([] { sec("a: 1\nsub:\n  n_desired:\n  k: 2\n"); }),
+              "t.yaml:3:3: key 'sub.n_desired': no value (write ~ for the default)");
+    EXPECT_EQ(errorOf([] { sec("a: {b: }\n"); }),
+              "t.yaml:1:5: key 'a.b': no value (write ~ for the default)");
+    // Anchors and aliases, and non-scalar keys, have no use in parameter files.
+    EXPECT_EQ(errorOf([] { sec("a: &x 5\nb: *x\n"); }),
+              "t.yaml:2:5: key 'b': aliases (*name) are not supported in parameter files");
+    EXPECT_EQ(errorOf([] { sec("m:\n  ? [1, 2]\n  : 3\n"); }),
+              "t.yaml:2:6: key 'm': a mapping key must be a scalar, not a sequence");
+}
+
+TEST(YamlParams, ParsingLeavesStderrAlone)
+{
+    // MRPT's loader printed libfyaml's errors on stderr; the old work-around pointed fd 2 at a
+    // temporary file during each parse, so what another thread wrote to stderr meanwhile was lost.
+    // Here one thread writes numbered lines to fd 2 (a file) while this one parses broken texts:
+    // the file must hold exactly those lines.
+    std::fflush(stderr);
+    FILE* capture = std::tmpfile();
+    ASSERT_NE(capture, nullptr);
+    const int savedErr = dup(2);
+    ASSERT_GE(savedErr, 0);
+    ASSERT_EQ(dup2(fileno(capture), 2), 2);
+    constexpr int kLines = 3000;
+    std::atomic<bool> writing{true};
+    std::thread writer(
+        [&]
+        {
+            for (int i = 0; i < kLines; i++)
+            {
+                const std::string line = "line " + std::to_string(i) + "\n";
+                if (write(2, line.data(), line.size()) != static_cast<ssize_t>(line.size())) break;
+                std::this_thread::yield();
+            }
+            writing = false;
+        });
+    std::size_t parses = 0, namedErrors = 0;
+    for (int round = 0; round < 100 || writing.load(); round++)
+        for (const char* bad : {"a: [1, 2\n", "a: 1\na: 2\n", "{{{{\n", "a: 'x\n"})
+        {
+            const std::string e = errorOf([&] { locus::parseYamlText(bad, "bad.yaml"); });
+            parses++;
+            if (e.rfind("bad.yaml:", 0) == 0) namedErrors++;
+        }
+    writer.join();
+    std::fflush(stderr);
+    dup2(savedErr, 2);
+    close(savedErr);
+
+    std::string expected;
+    for (int i = 0; i < kLines; i++) expected += "line " + std::to_string(i) + "\n";
+    std::string got;
+    std::rewind(capture);
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof(buf), capture)) > 0;) got.append(buf, n);
+    std::fclose(capture);
+    const auto diff = std::mismatch(got.begin(), got.end(), expected.begin(), expected.end());
+    EXPECT_TRUE(got == expected) << "fd 2 holds " << got.size() << " bytes, " << expected.size()
+                                 << " written; first difference at byte "
+                                 << (diff.first - got.begin()) << ": '"
+                                 << got.substr(diff.first - got.begin(), 60) << "'";
+    EXPECT_EQ(namedErrors, parses);
+}
+
+TEST(YamlParams, TwoThreadsParseAtTheSameTime)
+{
+    // Each thread parses good and bad texts over and over; every result equals the one-thread one.
+    const std::vector<std::string> texts = {"a: 0.25\nb: {c: [1, 2, {d: x}], e: true}\n",
+                                            "a: [1, 2\n",
+                                            "a: 1\nb: 2\na: 3\n",
+                                            "x:\n  y: 1\n  y: 2\n",
+                                            "a: 'x\n",
+                                            "m: {k: v}\n"};
+    const auto resultOf = [](const std::string& text)
+    {
+        try
+        {
+            auto y = locus::parseYamlText(text, "t.yaml");
+            return std::string("ok ") + std::to_string(y.asMap().size());
+        }
+        catch (const locus::Error& e)
+        {
+            return std::string(e.what());
+        }
+    };
+    std::vector<std::string> expected;
+    for (const auto& t : texts) expected.push_back(resultOf(t));
+    EXPECT_EQ(expected[0], "ok 2");
+    EXPECT_EQ(expected[2], "t.yaml:3:1: key 'a': duplicated key (line 1 and again line 3)");
+    std::atomic<int> mismatches{0};
+    const auto work = [&]
+    {
+        for (int i = 0; i < 400; i++)
+            for (std::size_t k = 0; k < texts.size(); k++)
+                if (resultOf(texts[k]) != expected[k]) mismatches++;
+    };
+    std::thread a(work), b(work);
+    a.join();
+    b.join();
+    EXPECT_EQ(mismatches.load(), 0);
 }

@@ -150,7 +150,7 @@ TEST(ReliabilityParams, EmptyFileMeansDefaultsOrANamedError)
 TEST(ReliabilityParams, DuplicateKeysAreNotSilentlyResolved)
 {
     // "threads: 1 / threads: 8" is a typo-level mistake; it must be an error, not a guess (MRPT's
-    // parser keeps one of them: the text is checked before it, modules/common YamlDuplicateKeys).
+    // loader keeps one of them; modules/common YamlParams.cpp checks every mapping).
     expectAll({
         {"threads: 1\nthreads: 8\n", "threads", "duplicated key (line 1 and again line 2)"},
         {"preprocess:\n  voxel:\n    n_desired: 500\n    gain: 0.5\n    n_desired: 3000\n",
@@ -159,7 +159,7 @@ TEST(ReliabilityParams, DuplicateKeysAreNotSilentlyResolved)
          "duplicated key (line 1 and again line 1)"},
     });
     EXPECT_EQ(errorOf("threads: 1\nthreads: 8\n"),
-              "bad.yaml: key 'threads': duplicated key (line 1 and again line 2)");
+              "bad.yaml:2:1: key 'threads': duplicated key (line 1 and again line 2)");
     // Not duplicates: the same key in two sections, and in a comment.
     const auto p = locus::parseOdometryParams(
         "scan_to_scan:\n  max_iterations: 7\nscan_to_map:\n  max_iterations: 9  # "

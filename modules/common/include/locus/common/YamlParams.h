@@ -8,17 +8,19 @@
 namespace locus
 {
 /// Loads a YAML file; throws locus::Error naming the file when it is missing, unreadable or
-/// malformed. (Works around MRPT 2.5.8's yaml::FromFile, which only prints libfyaml errors and
-/// returns a partial tree: see YamlParams.cpp.)
+/// malformed, or when its top level is not a map.
 mrpt::containers::yaml loadYamlFile(const std::string& path);
-/// Same for YAML text; `origin` names the source in error messages. Both reject duplicated keys
-/// first (checkYamlDuplicateKeys).
+/// Parses YAML text with libfyaml into the tree YamlSection reads (every scalar as text, a plain
+/// ~ / null as null); `origin` names the source in error messages. Thread-safe, prints nothing.
+/// Throws locus::Error, one line:
+///  - "<origin>:LINE:COL: malformed YAML: <libfyaml's message>" for a syntax error, and for a
+///    second document in the text;
+///  - "<origin>:LINE:COL: key 'a.b.c': duplicated key (line N and again line M)" when a mapping
+///    holds the same key twice (also spelled differently: "a" and a; sequence items are indexed,
+///    "sensors[1].label");
+///  - "<origin>:LINE:COL: key 'a.b': <problem>" for a key without any value ("a:"; "a: ~" is
+///    null), an empty or non-scalar mapping key and an alias (*name).
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin);
-/// Throws locus::Error "<origin>: key 'a.b.c': duplicated key (line N and again line M)" when a
-/// block or flow mapping of the YAML text holds the same key twice. (MRPT 2.5.8's parser keeps one
-/// of them silently.) The same key under different parents or in different sequence items is fine;
-/// comments, quoted and block scalars are not looked into. Syntax errors are not reported here.
-void checkYamlDuplicateKeys(const std::string& text, const std::string& origin);
 
 /// Validating reader over one YAML map: typed getters with defaults and allowed ranges, and
 /// finish() rejects keys that were never asked for. Every error names "<origin>: <path.to.key>" and
