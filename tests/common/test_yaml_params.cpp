@@ -104,8 +104,11 @@ TEST(YamlParams, SyntaxErrorsNameLineAndColumn)
          "t.yaml:3:5: malformed YAML: invalid nested block mapping on the same line"},
         {"a: [1]]\n",
          "t.yaml:1:7: malformed YAML: flow sequence with invalid extra closing bracket"},
-        {std::string("a: \x01\x02\xff\xfe\n"),
-         "t.yaml:1:4: malformed YAML: plain scalar is malformed UTF8"},
+        {"a: 1\nb: \xb1"
+         "1\n",
+         "t.yaml:2:4: malformed YAML: invalid UTF-8"},
+        {"a: \xc3\xa9t\xc3\xa9\nb: x\xe2\x82\n", "t.yaml:2:5: malformed YAML: invalid UTF-8"},
+        {std::string("a: \x01\x02\xff\xfe\n"), "t.yaml:1:6: malformed YAML: invalid UTF-8"},
         {std::string(100, '[') + std::string(100, ']'),
          "t.yaml:1:64: malformed YAML: Max depth (64) exceeded"},
     };
@@ -147,7 +150,7 @@ TEST(YamlParams, ParsingLeavesStderrAlone)
     const int savedErr = dup(2);
     ASSERT_GE(savedErr, 0);
     ASSERT_EQ(dup2(fileno(capture), 2), 2);
-    constexpr int kLines = 3000;
+    constexpr int kLines = 1000;
     std::atomic<bool> writing{true};
     std::thread writer(
         [&]

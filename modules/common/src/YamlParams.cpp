@@ -226,6 +226,32 @@ class TreeBuilder
     const std::string& origin_;
 };
 
+/// Throws "<origin>:LINE:COL: malformed YAML: invalid UTF-8" at the first byte that does not
+/// start a well-formed UTF-8 sequence (libfyaml 0.7.12 reads "a: \xb1" as "a:" without a value).
+void checkUtf8(const std::string& text, const std::string& origin)
+{
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < text.size(); column++)
+    {
+        const auto c = static_cast<unsigned char>(text[i]);
+        const std::size_t n = c < 0x80                 ? 1
+                              : c >= 0xC2 && c <= 0xDF ? 2
+                              : c >= 0xE0 && c <= 0xEF ? 3
+                              : c >= 0xF0 && c <= 0xF4 ? 4
+                                                       : 0;
+        bool ok = n > 0 && i + n <= text.size();
+        for (std::size_t k = 1; ok && k < n; k++)
+            ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+        if (!ok) throw Error(at(origin, {line, column}) + ": malformed YAML: invalid UTF-8");
+        if (c == '\n')
+        {
+            line++;
+            column = 0;
+        }
+        i += n;
+    }
+}
+
 struct ParserDeleter
 {
     void operator()(fy_parser* p) const { fy_parser_destroy(p); }
@@ -240,6 +266,7 @@ using Document = std::unique_ptr<fy_document, DocumentDeleter>;
 
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin)
 {
+    checkUtf8(text, origin);
     ParseDiagnostics diag;
     if (!diag.get()) throw Error(origin + ": cannot create the YAML parser diagnostics");
     fy_parse_cfg cfg{};
