@@ -1,5 +1,6 @@
 #include "BagConfig.h"
 
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/common/YamlParams.h>
 
@@ -52,31 +53,25 @@ bool validName(const std::string& n)
     return true;
 }
 
-SensorKind parseKind(const std::string& s)
-{
-    if (s == "pointcloud") return SensorKind::PointCloud;
-    if (s == "velodyne_scan") return SensorKind::VelodyneScan;
-    if (s == "imu") return SensorKind::Imu;
-    if (s == "odometry") return SensorKind::Odometry;
-    return SensorKind::Auto;
-}
+constexpr auto kSensorKindNames =
+    makeEnumNames<SensorKind>("sensor type", {{SensorKind::Auto, "auto"},
+                                              {SensorKind::PointCloud, "pointcloud"},
+                                              {SensorKind::VelodyneScan, "velodyne_scan"},
+                                              {SensorKind::Imu, "imu"},
+                                              {SensorKind::Odometry, "odometry"}});
+constexpr auto kCloudRepresentationNames = makeEnumNames<CloudRepresentation>(
+    "representation", {{CloudRepresentation::Auto, "auto"},
+                       {CloudRepresentation::PointCloud, "point_cloud"},
+                       {CloudRepresentation::VelodynePoints, "velodyne_points"}});
+constexpr auto kTimeOriginNames =
+    makeEnumNames<TimeOrigin>("time origin", {{TimeOrigin::Auto, "auto"},
+                                              {TimeOrigin::Relative, "relative"},
+                                              {TimeOrigin::Absolute, "absolute"}});
 }  // namespace
 
 const char* toString(SensorKind k)
 {
-    switch (k)
-    {
-        case SensorKind::PointCloud:
-            return "pointcloud";
-        case SensorKind::VelodyneScan:
-            return "velodyne_scan";
-        case SensorKind::Imu:
-            return "imu";
-        case SensorKind::Odometry:
-            return "odometry";
-        default:
-            return "auto";
-    }
+    return kSensorKindNames.name(k);
 }
 
 std::string resolveTopic(const std::string& ns, const std::string& name)
@@ -164,8 +159,7 @@ BagConfig loadBagConfig(const std::string& path, const std::optional<std::string
         sc.topic = resolveTopic(c.ns, topic);
         if (!topics.insert(sc.topic).second)
             throw Error(s.where("topic") + ": topic '" + sc.topic + "' is used by two sensors");
-        sc.kind = parseKind(
-            s.getEnum("type", "auto", {"auto", "pointcloud", "velodyne_scan", "imu", "odometry"}));
+        sc.kind = s.getEnum("type", SensorKind::Auto, kSensorKindNames);
         const std::string frame = s.getString("frame", "");
         if (!frame.empty()) sc.frame = resolveFrame(c.ns, frame);
         sc.required = s.getBool("required", true);
@@ -180,20 +174,13 @@ BagConfig loadBagConfig(const std::string& path, const std::optional<std::string
             p.finish();
             sc.pose = t;
         }
-        const std::string rep =
-            s.getEnum("representation", "auto", {"auto", "point_cloud", "velodyne_points"});
-        sc.representation = rep == "point_cloud"       ? CloudRepresentation::PointCloud
-                            : rep == "velodyne_points" ? CloudRepresentation::VelodynePoints
-                                                       : CloudRepresentation::Auto;
+        sc.representation =
+            s.getEnum("representation", CloudRepresentation::Auto, kCloudRepresentationNames);
         sc.intensityField = s.getString("intensity_field", "intensity");
         sc.ringField = s.getString("ring_field", "ring");
         sc.timeField = s.getString("time_field", "auto");
         sc.timeScale = s.getDouble("time_scale", 0.0, 0.0, 1e6);
-        const std::string origin =
-            s.getEnum("time_origin", "auto", {"auto", "relative", "absolute"});
-        sc.timeOrigin = origin == "relative"   ? TimeOrigin::Relative
-                        : origin == "absolute" ? TimeOrigin::Absolute
-                                               : TimeOrigin::Auto;
+        sc.timeOrigin = s.getEnum("time_origin", TimeOrigin::Auto, kTimeOriginNames);
         sc.velodyneModel = s.getEnum("velodyne_model", "VLP16", {"VLP16", "HDL32", "HDL64"});
         sc.minRange = s.getDouble("min_range", 0.5, 0.0, 1000.0);
         sc.maxRange = s.getDouble("max_range", 130.0, 0.0, 1000.0);

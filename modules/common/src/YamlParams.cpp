@@ -197,7 +197,13 @@ std::string YamlSection::getEnum(const std::string& key, const std::string& def,
         if (v == a) return v;
         list += (list.empty() ? "" : ", ") + std::string(a);
     }
-    throw Error(where(key) + ": value '" + v + "' is not one of {" + list + "}");
+    throwNotOneOf(key, v, list);
+}
+
+void YamlSection::throwNotOneOf(const std::string& key, const std::string& value,
+                                const std::string& allowed) const
+{
+    throw Error(where(key) + ": value '" + value + "' is not one of {" + allowed + "}");
 }
 
 YamlSection YamlSection::section(const std::string& key)

@@ -1,31 +1,25 @@
-#include <locus/common/Error.h>
+#include <locus/common/EnumNames.h>
 #include <locus/eval/Alignment.h>
 
 namespace locus
 {
+namespace
+{
+constexpr auto kAlignmentNames =
+    makeEnumNames<Alignment>("alignment", {{Alignment::None, "none"},
+                                           {Alignment::Origin, "origin"},
+                                           {Alignment::SE3, "se3"},
+                                           {Alignment::Sim3, "sim3"}});
+}  // namespace
+
 Alignment parseAlignment(const std::string& name)
 {
-    if (name == "none") return Alignment::None;
-    if (name == "origin") return Alignment::Origin;
-    if (name == "se3") return Alignment::SE3;
-    if (name == "sim3") return Alignment::Sim3;
-    throw Error("align: unknown alignment '" + name + "' (expected none, origin, se3 or sim3)");
+    return kAlignmentNames.parse(name);
 }
 
 const char* alignmentName(Alignment a)
 {
-    switch (a)
-    {
-        case Alignment::None:
-            return "none";
-        case Alignment::Origin:
-            return "origin";
-        case Alignment::SE3:
-            return "se3";
-        case Alignment::Sim3:
-            return "sim3";
-    }
-    return "?";
+    return kAlignmentNames.name(a);
 }
 
 AlignmentResult alignTrajectory(PosePairs& pairs, Alignment mode)

@@ -55,8 +55,7 @@ void readRegistration(YamlSection s, StageParams& st)
 {
     auto& r = st.registration;
     st.enabled = s.getBool("enabled", st.enabled);
-    r.residual = residualTypeFromString(
-        s.getEnum("residual", toString(r.residual), {"normal_gicp", "gicp", "point_to_plane"}));
+    r.residual = s.getEnum("residual", r.residual, kResidualTypeNames);
     r.maxCorrespondenceDistance =
         s.getDouble("max_correspondence_distance", r.maxCorrespondenceDistance, 1e-3, 100.0);
     r.maxIterations = s.getInt("max_iterations", r.maxIterations, 1, 1000);
@@ -64,10 +63,7 @@ void readRegistration(YamlSection s, StageParams& st)
     r.transformationEpsilon =
         s.getDouble("transformation_epsilon", r.transformationEpsilon, 1e-12, 1.0);
     r.covarianceEpsilon = s.getDouble("covariance_epsilon", r.covarianceEpsilon, 1e-9, 1.0);
-    const char* lossName[] = {"none", "huber", "cauchy", "geman_mcclure"};
-    r.robustLoss =
-        robustLossFromString(s.getEnum("robust_loss", lossName[static_cast<int>(r.robustLoss)],
-                                       {"none", "huber", "cauchy", "geman_mcclure"}));
+    r.robustLoss = s.getEnum("robust_loss", r.robustLoss, kRobustLossNames);
     r.robustScale = s.getDouble("robust_scale", r.robustScale, 1e-6, 1e6);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);

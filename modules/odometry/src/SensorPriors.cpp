@@ -5,22 +5,6 @@
 
 namespace locus
 {
-const char* toString(PriorSource s)
-{
-    switch (s)
-    {
-        case PriorSource::Odometry:
-            return "odometry";
-        case PriorSource::Imu:
-            return "imu";
-        case PriorSource::ConstantVelocity:
-            return "constant_velocity";
-        case PriorSource::None:
-            return "none";
-    }
-    return "?";
-}
-
 namespace
 {
 Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s)

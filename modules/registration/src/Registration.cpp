@@ -13,37 +13,6 @@
 
 namespace locus
 {
-ResidualType residualTypeFromString(const std::string& s)
-{
-    if (s == "normal_gicp") return ResidualType::NormalGicp;
-    if (s == "gicp") return ResidualType::ClassicGicp;
-    if (s == "point_to_plane") return ResidualType::PointToPlane;
-    throw Error("unknown residual type '" + s + "' (normal_gicp, gicp, point_to_plane)");
-}
-
-const char* toString(ResidualType t)
-{
-    switch (t)
-    {
-        case ResidualType::NormalGicp:
-            return "normal_gicp";
-        case ResidualType::ClassicGicp:
-            return "gicp";
-        case ResidualType::PointToPlane:
-            return "point_to_plane";
-    }
-    return "?";
-}
-
-RobustLoss robustLossFromString(const std::string& s)
-{
-    if (s == "none") return RobustLoss::None;
-    if (s == "huber") return RobustLoss::Huber;
-    if (s == "cauchy") return RobustLoss::Cauchy;
-    if (s == "geman_mcclure") return RobustLoss::GemanMcClure;
-    throw Error("unknown robust loss '" + s + "' (none, huber, cauchy, geman_mcclure)");
-}
-
 namespace
 {
 Eigen::Matrix3d skew(const Eigen::Vector3d& v)

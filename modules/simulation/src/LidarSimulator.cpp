@@ -1,3 +1,4 @@
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <locus/simulation/LidarSimulator.h>
@@ -12,16 +13,20 @@
 
 namespace locus::simulation
 {
+namespace
+{
+constexpr auto kLidarFormatNames = makeEnumNames<LidarFormat>(
+    "lidar format", {{LidarFormat::Velodyne, "velodyne"}, {LidarFormat::PointCloud, "pointcloud"}});
+}  // namespace
+
 LidarFormat parseLidarFormat(const std::string& name)
 {
-    if (name == "velodyne") return LidarFormat::Velodyne;
-    if (name == "pointcloud") return LidarFormat::PointCloud;
-    throw Error("lidar format '" + name + "': expected velodyne or pointcloud");
+    return kLidarFormatNames.parse(name);
 }
 
 std::string toString(LidarFormat f)
 {
-    return f == LidarFormat::Velodyne ? "velodyne" : "pointcloud";
+    return kLidarFormatNames.name(f);
 }
 
 LidarSimulator::LidarSimulator(const World& world, const RobotMotion& motion, std::string label,

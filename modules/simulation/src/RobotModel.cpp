@@ -1,18 +1,22 @@
-#include <locus/common/Error.h>
+#include <locus/common/EnumNames.h>
 #include <locus/simulation/RobotModel.h>
 
 namespace locus::simulation
 {
+namespace
+{
+constexpr auto kRobotKindNames =
+    makeEnumNames<RobotKind>("robot", {{RobotKind::Husky, "husky"}, {RobotKind::Spot, "spot"}});
+}  // namespace
+
 RobotKind parseRobotKind(const std::string& name)
 {
-    if (name == "husky") return RobotKind::Husky;
-    if (name == "spot") return RobotKind::Spot;
-    throw Error("robot '" + name + "': expected husky or spot");
+    return kRobotKindNames.parse(name);
 }
 
 std::string toString(RobotKind kind)
 {
-    return kind == RobotKind::Husky ? "husky" : "spot";
+    return kRobotKindNames.name(kind);
 }
 
 namespace

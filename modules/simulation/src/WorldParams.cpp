@@ -1,3 +1,4 @@
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/simulation/TubeWorld.h>
 #include <locus/simulation/UrbanWorld.h>
@@ -7,26 +8,21 @@
 
 namespace locus::simulation
 {
+namespace
+{
+constexpr auto kWorldKindNames = makeEnumNames<WorldKind>(
+    "world",
+    {{WorldKind::Tunnel, "tunnel"}, {WorldKind::Cave, "cave"}, {WorldKind::Urban, "urban"}});
+}  // namespace
+
 WorldKind parseWorldKind(const std::string& name)
 {
-    if (name == "tunnel") return WorldKind::Tunnel;
-    if (name == "cave") return WorldKind::Cave;
-    if (name == "urban") return WorldKind::Urban;
-    throw Error("world '" + name + "': expected tunnel, cave or urban");
+    return kWorldKindNames.parse(name);
 }
 
 std::string toString(WorldKind kind)
 {
-    switch (kind)
-    {
-        case WorldKind::Tunnel:
-            return "tunnel";
-        case WorldKind::Cave:
-            return "cave";
-        case WorldKind::Urban:
-            return "urban";
-    }
-    return "?";
+    return kWorldKindNames.name(kind);
 }
 
 namespace detail

@@ -1,3 +1,4 @@
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/viz/Colormap.h>
 #include <locus/viz/Snapshot.h>
@@ -116,13 +117,14 @@ bool isLight(const mrpt::img::TColor& c)
     return 0.299 * c.R + 0.587 * c.G + 0.114 * c.B > 127;
 }
 
+constexpr auto kPointColoringNames = makeEnumNames<PointColoring>(
+    "color", {{PointColoring::Height, "height"}, {PointColoring::Intensity, "intensity"}});
+
 }  // namespace
 
 PointColoring parsePointColoring(const std::string& name)
 {
-    if (name == "height") return PointColoring::Height;
-    if (name == "intensity") return PointColoring::Intensity;
-    throw Error("color '" + name + "': unknown (expected height or intensity)");
+    return kPointColoringNames.parse(name);
 }
 
 struct SnapshotRenderer::Impl

@@ -1,3 +1,4 @@
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/viz/ViewCamera.h>
 #include <mrpt/opengl/CCamera.h>
@@ -12,6 +13,11 @@ namespace
 {
 constexpr double kDeg = M_PI / 180.0;
 
+constexpr auto kSnapshotViewNames =
+    makeEnumNames<SnapshotView>("view", {{SnapshotView::TopDown, "top"},
+                                         {SnapshotView::Side, "side"},
+                                         {SnapshotView::Perspective, "perspective"}});
+
 /// The up hint MRPT derives from azimuth/elevation (COpenGLViewport), before re-orthogonalising.
 Eigen::Vector3d upHint(double az, double el)
 {
@@ -21,24 +27,12 @@ Eigen::Vector3d upHint(double az, double el)
 
 SnapshotView parseSnapshotView(const std::string& name)
 {
-    if (name == "top") return SnapshotView::TopDown;
-    if (name == "side") return SnapshotView::Side;
-    if (name == "perspective") return SnapshotView::Perspective;
-    throw Error("view '" + name + "': unknown (expected top, side or perspective)");
+    return kSnapshotViewNames.parse(name);
 }
 
 const char* toString(SnapshotView v)
 {
-    switch (v)
-    {
-        case SnapshotView::TopDown:
-            return "top";
-        case SnapshotView::Side:
-            return "side";
-        case SnapshotView::Perspective:
-            return "perspective";
-    }
-    return "?";
+    return kSnapshotViewNames.name(v);
 }
 
 Eigen::Vector3d ViewCamera::eye() const

@@ -1,4 +1,5 @@
 #pragma once
+#include <locus/common/EnumNames.h>
 #include <mrpt/containers/yaml.h>
 
 #include <initializer_list>
@@ -36,6 +37,14 @@ class YamlSection
     /// A string that must be one of `allowed`.
     std::string getEnum(const std::string& key, const std::string& def,
                         std::initializer_list<const char*> allowed);
+    /// An enum value given by one of the names of its table (same error as above otherwise).
+    template <class E, std::size_t N>
+    E getEnum(const std::string& key, E def, const EnumNames<E, N>& names)
+    {
+        const std::string v = getString(key, names.name(def));
+        if (const auto e = names.find(v)) return *e;
+        throwNotOneOf(key, v, names.list(", ", ", "));
+    }
     /// A sub-map (an empty section if the key is absent).
     YamlSection section(const std::string& key);
     bool has(const std::string& key) const;
@@ -48,6 +57,8 @@ class YamlSection
 
    private:
     const mrpt::containers::yaml::node_t* find(const std::string& key);
+    [[noreturn]] void throwNotOneOf(const std::string& key, const std::string& value,
+                                    const std::string& allowed) const;
     std::string scalarText(const std::string& key, const mrpt::containers::yaml::node_t& n) const;
 
     mrpt::containers::yaml node_;

@@ -1,4 +1,6 @@
 #pragma once
+#include <locus/common/EnumNames.h>
+
 #include <Eigen/Geometry>
 #include <deque>
 #include <string>
@@ -13,7 +15,15 @@ enum class PriorSource
     ConstantVelocity,  ///< lidar-only motion model
     None,
 };
-const char* toString(PriorSource s);
+inline constexpr auto kPriorSourceNames = makeEnumNames<PriorSource>(
+    "prior source", {{PriorSource::Odometry, "odometry"},
+                     {PriorSource::Imu, "imu"},
+                     {PriorSource::ConstantVelocity, "constant_velocity"},
+                     {PriorSource::None, "none"}});
+inline const char* toString(PriorSource s)
+{
+    return kPriorSourceNames.name(s);
+}
 
 struct SensorPriorParams
 {

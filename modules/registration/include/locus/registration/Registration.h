@@ -1,4 +1,5 @@
 #pragma once
+#include <locus/common/EnumNames.h>
 #include <locus/common/PointCloud.h>
 #include <locus/common/ThreadPool.h>
 #include <locus/registration/RegistrationTarget.h>
@@ -16,9 +17,15 @@ enum class ResidualType
     ClassicGicp,   ///< Segal et al.: covariances from k neighbours, eigenvalues -> (eps, 1, 1)
     PointToPlane,  ///< (n_b . (b - T a))^2
 };
-ResidualType residualTypeFromString(
-    const std::string& s);  ///< "normal_gicp" | "gicp" | "point_to_plane"
-const char* toString(ResidualType t);
+/// Names of the residual types (parameter files, reports): kResidualTypeNames.parse("gicp").
+inline constexpr auto kResidualTypeNames =
+    makeEnumNames<ResidualType>("residual type", {{ResidualType::NormalGicp, "normal_gicp"},
+                                                  {ResidualType::ClassicGicp, "gicp"},
+                                                  {ResidualType::PointToPlane, "point_to_plane"}});
+inline const char* toString(ResidualType t)
+{
+    return kResidualTypeNames.name(t);
+}
 
 enum class RobustLoss
 {
@@ -27,8 +34,11 @@ enum class RobustLoss
     Cauchy,
     GemanMcClure,
 };
-RobustLoss robustLossFromString(
-    const std::string& s);  ///< "none" | "huber" | "cauchy" | "geman_mcclure"
+inline constexpr auto kRobustLossNames =
+    makeEnumNames<RobustLoss>("robust loss", {{RobustLoss::None, "none"},
+                                              {RobustLoss::Huber, "huber"},
+                                              {RobustLoss::Cauchy, "cauchy"},
+                                              {RobustLoss::GemanMcClure, "geman_mcclure"}});
 
 /// Parameters of one ICP-like registration (defaults: the original's scan-to-scan step).
 struct RegistrationParams
