@@ -11,6 +11,8 @@
 // (p99 vs median). Bad input: one line "error: ..." on stderr, exit 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Statistics.h>
+#include <locus/common/Timing.h>
 #include <locus/io/ScanReaders.h>
 #include <locus/io/SequenceFiles.h>
 #include <locus/maps/DoubleBufferedMap.h>
@@ -24,11 +26,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -46,40 +46,17 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
+using Clock = locus::MonotonicClock;
 using locus::LocalMap;
 using locus::LocalMapParams;
 using locus::PointCloud;
 
-double processCpuSeconds()
-{
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
-           1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-}
-double threadCpuSeconds()
-{
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-double seconds(Clock::time_point a, Clock::time_point b)
-{
-    return std::chrono::duration<double>(b - a).count();
-}
 double rssMB()
 {
     std::ifstream f("/proc/self/statm");
     long pages = 0, resident = 0;
     f >> pages >> resident;
     return double(resident) * double(sysconf(_SC_PAGESIZE)) / 1e6;
-}
-double percentile(std::vector<double> v, double q)
-{
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size() - 1) + 0.5))];
 }
 /// Least-squares slope of y over x.
 double slope(const std::vector<double>& x, const std::vector<double>& y)
@@ -289,42 +266,42 @@ RunResult runReplay(const RunSpec& spec, const World& world0)
     std::vector<Eigen::Vector3f> qs;
     malloc_trim(0);  // free heap pages back to the OS: the baseline is what is really in use
     r.baseRssMB = rssMB();
-    const double cpu0 = processCpuSeconds();
+    const double cpu0 = locus::processCpuMs();
     const auto w0 = Clock::now();
     auto map = locus::makeLocalMap(spec.params);
     auto* db = dynamic_cast<locus::DoubleBufferedMap*>(map.get());
-    double insertCpu = 0, deleteCpu = 0, knnCpu = 0, waitWall = 0, queries = 0;
+    double insertCpuMs = 0, deleteCpuMs = 0, knnCpuMs = 0, waitWallMs = 0, queries = 0;
     double nextSample = 0;
     for (std::size_t i = 0; i < path.size(); i++)
     {
         const Keyframe& k = path[i];
         world0.sampleScan(k.t, 50.0, rng, world);
         const Eigen::Vector3d before = map->windowCenter();
-        double c = threadCpuSeconds();
+        double c = locus::threadCpuMs();
         map->updateRobotPosition(k.t);
-        const double dUpdate = threadCpuSeconds() - c;
+        const double dUpdateMs = locus::threadCpuMs() - c;
         if (map->windowCenter() != before && i > 0)
         {
             r.slides++;
-            deleteCpu += dUpdate;
+            deleteCpuMs += dUpdateMs;
         }
-        c = threadCpuSeconds();
+        c = locus::threadCpuMs();
         map->insert(world);
-        insertCpu += threadCpuSeconds() - c;
+        insertCpuMs += locus::threadCpuMs() - c;
         r.inserts++;
         if (spec.syncEachKeyframe)
         {
             const auto s0 = Clock::now();
             map->sync();
-            waitWall += seconds(s0, Clock::now());
+            waitWallMs += locus::msSince(s0);
         }
         if (spec.knnEvery > 0 && i % std::size_t(spec.knnEvery) == 0)
         {
             map->sync();  // time the search, not a pending rebuild
             insideWindow(world, map->windowCenter(), spec.params.windowHalfSize, qs);
-            c = threadCpuSeconds();
+            c = locus::threadCpuMs();
             for (const auto& q : qs) map->knn(q, 5, nn);
-            knnCpu += threadCpuSeconds() - c;
+            knnCpuMs += locus::threadCpuMs() - c;
             queries += double(qs.size());
             r.batches++;
         }
@@ -341,15 +318,15 @@ RunResult runReplay(const RunSpec& spec, const World& world0)
             r.peakRssMB = std::max(r.peakRssMB, rssMB() - r.baseRssMB);
     }
     map->sync();
-    r.wall = seconds(w0, Clock::now());
-    r.cpu = processCpuSeconds() - cpu0;
+    r.wall = locus::msSince(w0) / 1e3;
+    r.cpu = (locus::processCpuMs() - cpu0) / 1e3;
     r.points = map->size();
     r.rebuilds = map->rebuilds();
-    r.insertUs = 1e6 * insertCpu / double(std::max<std::size_t>(1, r.inserts));
-    r.deleteMs = r.slides ? 1e3 * deleteCpu / double(r.slides) : 0;
-    r.knnUsPerQuery = queries > 0 ? 1e6 * knnCpu / queries : 0;
-    r.knnBatchMs = r.batches ? 1e3 * knnCpu / double(r.batches) : 0;
-    r.rebuildWaitMs = spec.syncEachKeyframe ? 1e3 * waitWall / double(r.inserts) : 0;
+    r.insertUs = 1e3 * insertCpuMs / double(std::max<std::size_t>(1, r.inserts));
+    r.deleteMs = r.slides ? deleteCpuMs / double(r.slides) : 0;
+    r.knnUsPerQuery = queries > 0 ? 1e3 * knnCpuMs / queries : 0;
+    r.knnBatchMs = r.batches ? knnCpuMs / double(r.batches) : 0;
+    r.rebuildWaitMs = spec.syncEachKeyframe ? waitWallMs / double(r.inserts) : 0;
     r.rebuildCpuS = db ? db->rebuildCpuSeconds() : 0;
     return r;
 }
@@ -387,11 +364,11 @@ LatencyResult runLatency(const World& world0, const LocalMapParams& base)
         const bool busy0 = map.rebuilding();
         rusage ru0{}, ru1{};
         getrusage(RUSAGE_THREAD, &ru0);
-        const double c0 = threadCpuSeconds();
+        const double c0 = locus::threadCpuMs();
         const auto w0 = Clock::now();
         for (const auto& q : qs) map.knn(q, 5, nn);
-        r.wallMs.push_back(1e3 * seconds(w0, Clock::now()));
-        r.cpuMs.push_back(1e3 * (threadCpuSeconds() - c0));
+        r.wallMs.push_back(locus::msSince(w0));
+        r.cpuMs.push_back(locus::threadCpuMs() - c0);
         getrusage(RUSAGE_THREAD, &ru1);
         r.overlapped.push_back(busy0 || map.rebuilding());
         r.voluntary += std::size_t(ru1.ru_nvcsw - ru0.ru_nvcsw);
@@ -826,7 +803,7 @@ int run(int argc, char** argv)
         lat.wallMs.size(), wallOv.size(), lat.rebuilds, lat.voluntary, lat.involuntary);
     auto line = [](const char* what, const std::vector<double>& v)
     {
-        const double med = percentile(v, 0.5), p99 = percentile(v, 0.99);
+        const double med = locus::percentile(v, 0.5), p99 = locus::percentile(v, 0.99);
         std::printf("%-34s median %7.2f ms  p99 %7.2f ms  p99/median %.2f\n", what, med, p99,
                     med > 0 ? p99 / med : 0.0);
     };
@@ -843,20 +820,12 @@ int run(int argc, char** argv)
             throw locus::Error("--odometry: needs " + hallDir);
         runOdometry(hallDir, paramsArg.getValue());
     }
-    std::printf("\ntotal wall time %.1f s\n", seconds(t0, Clock::now()));
+    std::printf("\ntotal wall time %.1f s\n", locus::msSince(t0) / 1e3);
     return 0;
 }
 }  // namespace
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const std::exception& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
+    return locus::runApp(argc, argv, run);
 }

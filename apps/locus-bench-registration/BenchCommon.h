@@ -1,60 +1,28 @@
 #pragma once
 // Small helpers shared by the benchmark programs (locus-bench-registration, locus-bench-pipeline):
-// robust statistics of timings, the machine load next to every number, CPU time, pose errors and
-// the location of the shared real data.
+// the machine load next to every number, pose errors and the location of the shared real data;
+// statistics and clocks come from locus/common (Statistics.h, Timing.h).
 #include <locus/common/Error.h>
+#include <locus/common/Statistics.h>
+#include <locus/common/Timing.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace locus::bench
 {
-using Clock = std::chrono::steady_clock;
-
-inline double msBetween(Clock::time_point a, Clock::time_point b)
-{
-    return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-/// CPU time of the whole process (all threads) in milliseconds.
-inline double processCpuMs()
-{
-    timespec ts{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
-}
-
-/// Nearest-rank percentile (q in [0, 1]) of a copy of v; 0 for an empty vector.
-inline double percentile(std::vector<double> v, double q)
-{
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const double pos = q * double(v.size() - 1);
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(pos + 0.5))];
-}
-inline double median(const std::vector<double>& v)
-{
-    if (v.empty()) return 0;
-    std::vector<double> s(v);
-    std::sort(s.begin(), s.end());
-    const std::size_t n = s.size();
-    return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-}
-inline double mean(const std::vector<double>& v)
-{
-    if (v.empty()) return 0;
-    double s = 0;
-    for (double x : v) s += x;
-    return s / double(v.size());
-}
+using Clock = MonotonicClock;
+using locus::mean;
+using locus::median;
+using locus::msBetween;
+using locus::percentile;
+using locus::processCpuMs;
 
 /// 1-minute load average from /proc/loadavg (-1 if unreadable).
 inline double loadAverage1()

@@ -461,13 +461,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const std::exception& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
+    return locus::runApp(argc, argv, run);
 }

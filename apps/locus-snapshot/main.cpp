@@ -7,12 +7,12 @@
 // "error: <file or option>: <problem>" on stderr and exits 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Timing.h>
 #include <locus/common/Trajectory.h>
 #include <locus/io/ScanReaders.h>
 #include <locus/viz/MapAssembly.h>
 #include <locus/viz/Snapshot.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -162,7 +162,7 @@ int run(int argc, char** argv)
 
     std::vector<locus::TrajectoryLayer> layers;
     locus::PointCloud map;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = locus::MonotonicClock::now();
     std::string source;
     if (mapArg.isSet())
     {
@@ -187,19 +187,18 @@ int run(int argc, char** argv)
     if (opt.coloring == locus::PointColoring::Intensity && !map.empty() && !map.hasIntensity())
         throw locus::Error(source + ": --color intensity: the map has no intensity channel");
     for (const auto& spec : trajArg.getValue()) layers.push_back(readLayer(spec));
-    const auto t1 = std::chrono::steady_clock::now();
+    const auto t1 = locus::MonotonicClock::now();
 
     locus::SnapshotInfo info;
     const mrpt::img::CImage img = locus::renderMapSnapshot(map, layers, opt, &info);
-    const auto t2 = std::chrono::steady_clock::now();
+    const auto t2 = locus::MonotonicClock::now();
     locus::saveImage(img, outArg.getValue());
-    const auto t3 = std::chrono::steady_clock::now();
-    auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    const auto t3 = locus::MonotonicClock::now();
     std::printf("wrote %s (%dx%d, %s view, %zu points, %zu trajectories)\n",
                 outArg.getValue().c_str(), opt.width, opt.height, locus::toString(opt.view),
                 info.pointsDrawn, layers.size());
-    std::printf("time: load %.3f s, render %.3f s, save %.3f s\n", sec(t0, t1), sec(t1, t2),
-                sec(t2, t3));
+    std::printf("time: load %.3f s, render %.3f s, save %.3f s\n", locus::msBetween(t0, t1) / 1e3,
+                locus::msBetween(t1, t2) / 1e3, locus::msBetween(t2, t3) / 1e3);
     return 0;
 }
 }  // namespace

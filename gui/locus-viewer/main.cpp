@@ -6,6 +6,7 @@
 // Bad input prints one line "error: <file or option>: <problem>" on stderr and exits 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Timing.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <mrpt/gui/CDisplayWindow3D.h>
@@ -22,12 +23,7 @@
 
 namespace
 {
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t)
-{
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
+using Clock = locus::MonotonicClock;
 
 void parseSize(const std::string& s, int& w, int& h)
 {
@@ -244,7 +240,7 @@ int run(int argc, char** argv)
         if (finished)
         {
             // Repaints are asynchronous: give the window a moment before announcing the frame.
-            if (!readyWritten && since(doneAt) > 1.0)
+            if (!readyWritten && locus::msSince(doneAt) > 1e3)
             {
                 readyWritten = true;
                 doneAt = Clock::now();
@@ -256,7 +252,7 @@ int run(int argc, char** argv)
                 }
             }
             if (readyWritten && quitAfterArg.getValue() >= 0 &&
-                since(doneAt) > quitAfterArg.getValue())
+                locus::msSince(doneAt) > 1e3 * quitAfterArg.getValue())
                 break;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

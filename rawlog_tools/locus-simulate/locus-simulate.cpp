@@ -8,13 +8,12 @@
 // bytes. Bad input prints one line "error: ..." on stderr and exits 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Timing.h>
 #include <locus/common/Trajectory.h>
 #include <locus/io/RawlogWriter.h>
 #include <locus/simulation/Simulator.h>
 
-#include <chrono>
 #include <cstdio>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -100,7 +99,7 @@ int run(int argc, char** argv)
     if (cfg.straight && cfg.world != sim::WorldKind::Tunnel)
         throw locus::Error("--straight: only for --world tunnel");
 
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = locus::MonotonicClock::now();
     sim::Simulator simulator(cfg);
     locus::RawlogWriter rawlog(aOut.getValue(), aCompression.getValue());
     locus::TumWriter gt(aOutGt.getValue());
@@ -122,16 +121,14 @@ int run(int argc, char** argv)
             if (decile > lastDecile)
             {
                 lastDecile = decile;
-                const double el =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                const double el = locus::msSince(t0) / 1e3;
                 std::printf("  %3d %%  %.1f s elapsed\n", 10 * decile, el);
                 std::fflush(stdout);
             }
         },
         [&](const locus::StampedPose& p) { gt.write(p); });
     rawlog.close();
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs = locus::msSince(t0) / 1e3;
     std::printf(
         "locus-simulate: %zu observations (%zu lidar sweeps, %zu dropped; %zu IMU; %zu odometry), "
         "%zu ground-truth poses, %.1f m in %.1f s of sensor time; %.3g returns/sweep; "
@@ -145,18 +142,5 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-    try
-    {
-        return run(argc, argv);
-    }
-    catch (const locus::Error& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
-    catch (const std::exception& e)
-    {
-        std::cerr << "error: " << e.what() << "\n";
-        return 1;
-    }
+    return locus::runApp(argc, argv, run);
 }

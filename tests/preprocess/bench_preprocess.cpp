@@ -1,11 +1,12 @@
 // Prints ms per step of ObservationProcessor on real scans (1 thread, n_desired 3000).
 // Usage: bench_preprocess [repeats] [normal threads]   (data from LOCUS_DATA_DIR or ../shared/data)
+#include <locus/common/Statistics.h>
+#include <locus/common/Timing.h>
 #include <locus/preprocess/ObservationProcessor.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -16,12 +17,6 @@
 
 namespace
 {
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
 void bench(const std::string& name, const locus::PointCloud& scan, int repeats, int threads)
 {
     auto m = mrpt::maps::CPointsMapXYZI::Create();
@@ -58,8 +53,10 @@ void bench(const std::string& name, const locus::PointCloud& scan, int repeats, 
         "  median ms over %d scans (%d normal threads): extract %.3f  range %.3f  transform %.3f  "
         "voxel %.3f "
         "(%.3f/pass)  normals %.3f  total %.3f\n",
-        repeats, threads, median(ex), median(rf), median(tr), median(vx),
-        median(vx) / s.voxel_passes, median(nm), median(tot));
+        repeats, threads, locus::percentile(ex, 0.5), locus::percentile(rf, 0.5),
+        locus::percentile(tr, 0.5), locus::percentile(vx, 0.5),
+        locus::percentile(vx, 0.5) / s.voxel_passes, locus::percentile(nm, 0.5),
+        locus::percentile(tot, 0.5));
 
     // Single voxel pass cost at the converged leaf (first-scan style, both passes).
     locus::AdaptiveVoxelFilter vf;
@@ -67,13 +64,12 @@ void bench(const std::string& name, const locus::PointCloud& scan, int repeats, 
     std::vector<double> one;
     for (int r = 0; r < repeats; r++)
     {
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto t0 = locus::MonotonicClock::now();
         vf.voxelize(scan, s.leaf_size, out);
-        one.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
+        one.push_back(locus::msSince(t0));
     }
-    std::printf("  one voxel pass on the raw %zu points: %.3f ms\n", scan.size(), median(one));
+    std::printf("  one voxel pass on the raw %zu points: %.3f ms\n", scan.size(),
+                locus::percentile(one, 0.5));
 }
 }  // namespace
 

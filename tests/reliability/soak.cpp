@@ -14,6 +14,7 @@
 // over the samples) and whether every scan was processed (exit 2 if not). Run by scripts/soak.sh.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Timing.h>
 #include <locus/io/PointsMapConversion.h>
 #include <locus/io/ScanReaders.h>
 #include <locus/io/SequenceFiles.h>
@@ -26,7 +27,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -111,10 +111,7 @@ class RssSampler
     RssSampler(const RssSampler&) = delete;
     RssSampler& operator=(const RssSampler&) = delete;
 
-    double elapsed() const
-    {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-    }
+    double elapsed() const { return locus::msSince(wall0_) / 1e3; }
     std::size_t every() const { return every_; }
 
     /// After each completed scan (posed or skipped): `scans` completed so far; `filled` says
@@ -179,7 +176,7 @@ class RssSampler
    private:
     std::size_t every_;
     std::FILE* csv_ = nullptr;
-    std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+    locus::MonotonicClock::time_point wall0_ = locus::MonotonicClock::now();
     std::vector<double> sx_, sy_, sh_, sheap_;  // scans/1000, RSS, wall hours, live heap
     double msWindow_ = 0, msWindowMax_ = 0, msMax_ = 0, rssFilled_ = 0, rssMax_ = 0,
            heapFilled_ = 0;
@@ -252,11 +249,10 @@ int synthetic(const Options& o, sim::SimulationConfig cfg, double simSeconds)
     // Drive a bit farther than simSeconds at cruise speed (ramps, standstills, slower bends) and
     // stop the stream at simSeconds.
     cfg.length = speed * simSeconds;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = locus::MonotonicClock::now();
     sim::Simulator simulator(cfg);
     const double simDuration = simulator.motion().duration();
-    const double buildSeconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double buildSeconds = locus::msSince(t0) / 1e3;
     std::printf(
         "soak: synthetic %s world, %s, %.0f m planned (%.1f s of motion; world built in "
         "%.1f s), soak over the first %.1f s of sensor time\n",

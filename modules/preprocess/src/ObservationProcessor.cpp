@@ -1,4 +1,5 @@
 #include <locus/common/Error.h>
+#include <locus/common/Timing.h>
 #include <locus/preprocess/ObservationProcessor.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -11,7 +12,6 @@
 #include <mrpt/system/datetime.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -21,11 +21,7 @@ namespace locus
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0)
-{
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using Clock = MonotonicClock;
 
 template <class V>
 void copyXYZ(const V& xs, const V& ys, const V& zs, std::size_t n, PointCloud& out)

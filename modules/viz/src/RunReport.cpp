@@ -1,4 +1,5 @@
 #include <locus/common/Error.h>
+#include <locus/common/Statistics.h>
 #include <locus/viz/Plot.h>
 #include <locus/viz/RunPlots.h>
 #include <locus/viz/RunReport.h>
@@ -90,13 +91,6 @@ std::string mdCell(const std::string& s)
     return o;
 }
 
-double percentile(std::vector<double> v, double q)
-{
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::lround(q * (v.size() - 1))))];
-}
-
 /// Report content independent of the output format.
 struct Section
 {
@@ -132,9 +126,7 @@ RunReportFiles writeRunReport(const std::string& dir, const RunReportInputs& in)
             leaf.push_back(r.leafSize);
             keyframes += r.keyframe ? 1 : 0;
         }
-        double mean = 0;
-        for (double v : ms) mean += v;
-        mean = ms.empty() ? 0 : mean / ms.size();
+        const double mean = locus::mean(ms);
         summary.rows.push_back({"scans (stats rows)", std::to_string(in.stats.size())});
         summary.rows.push_back({"scans skipped", std::to_string(skipped)});
         summary.rows.push_back({"keyframes", std::to_string(keyframes)});
