@@ -7,17 +7,18 @@
 // exit 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
+#include <locus/common/Statistics.h>
+#include <locus/common/Timing.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <locus/viz/RunReport.h>
 #include <locus/viz/Snapshot.h>
+#include <locus/viz/StatsCsv.h>
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -33,27 +34,11 @@ void onSignal(int)
     gStop = 1;
 }
 
-double cpuSeconds()
-{
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
-           1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-}
 double peakRssMB()
 {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     return ru.ru_maxrss / 1024.0;
-}
-
-double percentile(std::vector<double> v, double q)
-{
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const std::size_t i =
-        std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-    return v[i];
 }
 
 int run(int argc, char** argv)
@@ -116,8 +101,8 @@ int run(int argc, char** argv)
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    const auto wall0 = std::chrono::steady_clock::now();
-    const double cpu0 = cpuSeconds();
+    const auto wall0 = locus::MonotonicClock::now();
+    const double cpu0 = locus::processCpuMs();
     std::vector<double> ms;
     std::size_t clouds = 0;
     mrpt::obs::CObservation::Ptr obs;
@@ -156,19 +141,17 @@ int run(int argc, char** argv)
             std::fprintf(stderr, "\nscan %zu skipped: %s\n", st.index, st.skipReason.c_str());
         if (!quiet && clouds % 5 == 0)
         {
-            const double el =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+            const double el = locus::msSince(wall0) / 1e3;
             std::fprintf(stderr,
                          "\r[locus-odometry] %zu scans  %.1f scans/s  last %.1f ms  map %zu pts   ",
                          clouds, clouds / std::max(el, 1e-9), st.msTotal, st.mapPoints);
         }
     }
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const double wall = locus::msSince(wall0) / 1e3;
     if (!gStop && clouds == 0)
         throw locus::Error(rawlogArg.getValue() + ": no point-cloud observation in " +
                            std::to_string(reader.observationsRead()) + " observations");
-    const double cpu = cpuSeconds() - cpu0;
+    const double cpu = (locus::processCpuMs() - cpu0) / 1e3;
     if (!quiet) std::fprintf(stderr, "\n");
     if (gStop)
         std::fprintf(stderr, "[locus-odometry] interrupted: outputs hold every processed scan\n");
@@ -182,11 +165,9 @@ int run(int argc, char** argv)
         odom.localMap().exportPoints(map);
         locus::writePlyWithNormals(mapArg.getValue(), map);
     }
-    double mean = 0;
-    for (double v : ms) mean += v;
-    mean = ms.empty() ? 0 : mean / ms.size();
+    const double mean = locus::mean(ms);
     std::printf("scans: %zu processed, %zu skipped\n", odom.scansProcessed(), odom.scansSkipped());
-    std::printf("ms per scan: mean %.2f  p95 %.2f  max %.2f\n", mean, percentile(ms, 0.95),
+    std::printf("ms per scan: mean %.2f  p95 %.2f  max %.2f\n", mean, locus::percentile(ms, 0.95),
                 ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
     std::printf("CPU: %.0f %% of one core over %.2f s wall; peak RSS %.1f MB\n",
                 100.0 * cpu / std::max(wall, 1e-9), wall, peakRssMB());
@@ -206,7 +187,7 @@ int run(int argc, char** argv)
         in.summary.push_back(
             {"scans processed / skipped",
              std::to_string(odom.scansProcessed()) + " / " + std::to_string(odom.scansSkipped())});
-        std::snprintf(buf, sizeof(buf), "%.2f / %.2f / %.2f", mean, percentile(ms, 0.95),
+        std::snprintf(buf, sizeof(buf), "%.2f / %.2f / %.2f", mean, locus::percentile(ms, 0.95),
                       ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
         in.summary.push_back({"ms per scan (mean / p95 / max)", buf});
         std::snprintf(buf, sizeof(buf), "%.0f %% of one core; peak RSS %.1f MB",

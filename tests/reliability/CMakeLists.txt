@@ -2,7 +2,7 @@
 locus_add_test(NAME test_reliability
   SOURCES test_bad_files.cpp test_bad_params.cpp test_bad_scans.cpp test_interruption.cpp
           test_fuzz_regressions.cpp
-  DEPENDS locus::odometry locus::io)
+  DEPENDS locus::odometry locus::io locus::viz)
 target_include_directories(test_reliability PRIVATE ${PROJECT_SOURCE_DIR}/tests/registration)
 add_dependencies(test_reliability locus-odometry)
 

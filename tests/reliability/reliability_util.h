@@ -5,6 +5,7 @@
 #include <locus/common/PointCloud.h>
 #include <locus/io/PointsMapConversion.h>
 #include <locus/io/RawlogWriter.h>
+#include <locus/viz/StatsCsv.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/system/datetime.h>
@@ -106,53 +107,27 @@ inline bool isOneErrorLine(const std::string& s)
     return s.rfind("error: ", 0) == 0 && s.size() > 8 && s.find('\n') == s.size() - 1;
 }
 
-/// The rows of a stats CSV, each split into its cells. Fails the test if the header is not the
-/// app's or a row is incomplete (every row must have as many cells as the header and end with a
-/// newline).
-inline std::vector<std::vector<std::string>> readStatsCsv(const std::string& path,
-                                                          std::vector<std::string>* header = {})
+/// The rows of a stats CSV the app wrote, read by locus::readStatsCsv. Fails the test if the
+/// header is not the writer's, the last row does not end with a newline, or the reader rejects the
+/// file (a row with missing cells, a value that does not parse).
+inline std::vector<ScanStats> readStatsCsv(const std::string& path)
 {
     const std::string text = readText(path);
-    std::vector<std::vector<std::string>> rows;
-    std::istringstream in(text);
-    std::string line;
-    std::vector<std::string> head;
-    bool first = true;
-    while (std::getline(in, line))
-    {
-        std::vector<std::string> cells;
-        std::stringstream ls(line);
-        std::string c;
-        while (std::getline(ls, c, ',')) cells.push_back(c);
-        if (!line.empty() && line.back() == ',') cells.push_back("");
-        if (first)
-        {
-            head = cells;
-            first = false;
-            continue;
-        }
-        EXPECT_EQ(cells.size(), head.size()) << path << ": incomplete row '" << line << "'";
-        rows.push_back(cells);
-    }
-    EXPECT_FALSE(head.empty()) << path << ": no header";
-    if (!head.empty())
-    {
-        EXPECT_EQ(head[0], "index");
-    }
+    EXPECT_EQ(text.substr(0, text.find('\n')), statsCsvHeader())
+        << path << ": not the app's header";
     if (!text.empty())
     {
         EXPECT_EQ(text.back(), '\n') << path << ": last row not terminated";
     }
-    if (header) *header = head;
-    return rows;
-}
-
-/// Index of a CSV column by name (-1 if absent).
-inline int column(const std::vector<std::string>& header, const std::string& name)
-{
-    for (std::size_t i = 0; i < header.size(); i++)
-        if (header[i] == name) return static_cast<int>(i);
-    return -1;
+    try
+    {
+        return locus::readStatsCsv(path);
+    }
+    catch (const locus::Error& e)
+    {
+        ADD_FAILURE() << e.what();
+        return {};
+    }
 }
 
 /// Number of bytes a binary little-endian PLY must have according to its header (vertex element

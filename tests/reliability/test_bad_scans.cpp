@@ -233,26 +233,16 @@ TEST(ReliabilityScans, AppCountsSkippedScansInTheStatsAndContinues)
     const Eigen::Isometry3d gt = corridorPose(0).inverse() * corridorPose(11);
     EXPECT_LT((traj.back().T.translation() - gt.translation()).norm(), 0.02);
 
-    std::vector<std::string> header;
-    const auto rows = locus::test::readStatsCsv(dir + "/o.csv", &header);
+    const auto rows = locus::test::readStatsCsv(dir + "/o.csv");
     ASSERT_EQ(rows.size(), good + bad);  // one row per scan, skipped ones included
-    const int skippedCol = locus::test::column(header, "skipped");
-    const int reasonCol = locus::test::column(header, "skip_reason");
-    const int indexCol = locus::test::column(header, "index");
-    ASSERT_GE(skippedCol, 0);
-    ASSERT_GE(reasonCol, 0);
     std::size_t skippedRows = 0;
     for (std::size_t i = 0; i < rows.size(); i++)
     {
-        EXPECT_EQ(rows[i][indexCol], std::to_string(i));
-        if (rows[i][skippedCol] == "1")
+        EXPECT_EQ(rows[i].index, i);
+        if (rows[i].skipped)
         {
             skippedRows++;
-            EXPECT_FALSE(rows[i][reasonCol].empty()) << i;
-        }
-        else
-        {
-            EXPECT_EQ(rows[i][skippedCol], "0");
+            EXPECT_FALSE(rows[i].skipReason.empty()) << i;
         }
     }
     EXPECT_EQ(skippedRows, bad);

@@ -74,13 +74,11 @@ std::size_t checkTumAndCsv(const std::string& tum, const std::string& csv, bool 
         return 0;
     }
     for (std::size_t i = 1; i < traj.size(); i++) EXPECT_GT(traj[i].t, traj[i - 1].t);
-    std::vector<std::string> header;
-    const auto rows = locus::test::readStatsCsv(csv, &header);
+    const auto rows = locus::test::readStatsCsv(csv);
     EXPECT_GE(rows.size(), traj.size());
     EXPECT_LE(rows.size(), traj.size() + (csvMayLeadByOne ? 1 : 0));
-    const int stampCol = locus::test::column(header, "stamp");
-    for (std::size_t i = 0; i < traj.size() && i < rows.size() && stampCol >= 0; i++)
-        EXPECT_NEAR(std::stod(rows[i][stampCol]), traj[i].t, 1e-5) << i;
+    for (std::size_t i = 0; i < traj.size() && i < rows.size(); i++)
+        EXPECT_NEAR(rows[i].stamp, traj[i].t, 1e-5) << i;
     return traj.size();
 }
 
@@ -200,7 +198,7 @@ TEST_P(DiskFull, OutputStopsWithOneLineAndKeepsCompleteLines)
         const std::string lastLine = text.substr(text.rfind('\n') + 1);
         GTEST_SKIP() << "BUG: on a full disk the " << which << " file ends with a partial line '"
                      << lastLine << "' (" << full
-                     << "): StatsCsvWriter::write (apps/locus-odometry/RunOutputs.cpp) and "
+                     << "): StatsCsvWriter::write (modules/viz/src/StatsCsv.cpp) and "
                         "TumWriter::write (modules/common/src/Trajectory.cpp) must truncate the "
                         "file back to the end of the last complete line when fputs/fflush fails";
     }

@@ -12,7 +12,8 @@
 
 namespace
 {
-// Header exactly as apps/locus-odometry/RunOutputs.cpp (StatsCsvWriter) writes it.
+// The header of stats files written before the lidars, deskewed, degenerate_directions and cpu_ms
+// columns were appended: such files still read.
 const char* kHeader =
     "index,stamp,points_in,points_filtered,leaf_size,ms_total,ms_preprocess,ms_scan_to_scan,"
     "ms_scan_to_map,ms_map_update,s2s_iterations,s2m_iterations,s2s_cost,s2m_cost,"
@@ -90,6 +91,127 @@ TEST(VizStatsCsv, ReadsTheOdometryStatsFormat)
     EXPECT_EQ(r2[0].index, 7u);
     EXPECT_DOUBLE_EQ(r2[0].msScanToMap, 1);
     EXPECT_DOUBLE_EQ(r2[0].msTotal, 3);
+}
+
+TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
+{
+    EXPECT_EQ(locus::statsCsvHeader(),
+              "index,stamp,points_in,points_filtered,leaf_size,ms_total,ms_preprocess,ms_scan_to_"
+              "scan,ms_scan_to_map,ms_map_update,s2s_iterations,s2m_iterations,s2s_cost,s2m_cost,"
+              "s2m_inlier_ratio,condition_number,prior,keyframe,recovered,hypotheses,s2s_rejected,"
+              "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed,degenerate_directions,"
+              "cpu_ms");
+    locus::ScanStats s;
+    s.index = 12;
+    s.stamp = 1630577759.0689471;
+    s.pointsIn = 18382;
+    s.pointsFiltered = 3226;
+    s.leafSize = 0.47704;
+    s.msTotal = 18.8544;
+    s.msPreprocess = 7.8531;
+    s.msScanToScan = 6.7846;
+    s.msScanToMap = 3.9471;
+    s.msMapUpdate = 0.0012;
+    s.s2sIterations = 3;
+    s.s2mIterations = 4;
+    s.s2sCost = 0.616341234;
+    s.s2mCost = 0.0000467101234;
+    s.s2mInlierRatio = 0.95261;
+    s.conditionNumber = 4.87912;
+    s.prior = "constant_velocity";
+    s.recovered = true;
+    s.hypotheses = 3;
+    s.s2mRejected = true;
+    s.skipReason = "a, b\n\"c\"";
+    s.mapPoints = 4359;
+    s.lidars = 2;
+    s.deskewed = true;
+    s.degenerateDirections = 1;
+    s.cpuMs = 17.00049;
+    EXPECT_EQ(
+        locus::statsCsvRow(s),
+        "12,1630577759.068947,18382,3226,0.4770,18.854,7.853,6.785,3.947,0.001,3,4,0.616341,"
+        "4.67101e-05,0.9526,4.879,constant_velocity,0,1,3,0,1,0,a  b  c ,4359,2,1,1,17.000\n");
+}
+
+TEST(VizStatsCsv, WrittenRowsReadBackEqual)
+{
+    // Values exact in the written precision, every column different from its default.
+    std::vector<locus::ScanStats> rows(3);
+    for (std::size_t i = 0; i < rows.size(); i++)
+    {
+        locus::ScanStats& s = rows[i];
+        const double k = double(i + 1);
+        s.index = 10 + i;
+        s.stamp = 1000.5 + 0.125 * k;
+        s.pointsIn = 20000 + i;
+        s.pointsFiltered = 3000 + i;
+        s.leafSize = 0.25 * k;
+        s.msTotal = 10.5 + k;
+        s.msPreprocess = 2.25 + k;
+        s.msScanToScan = 3.125 + k;
+        s.msScanToMap = 4.5 + k;
+        s.msMapUpdate = 0.75 * k;
+        s.cpuMs = 9.875 + k;
+        s.s2sIterations = 2 + int(i);
+        s.s2mIterations = 5 + int(i);
+        s.s2sCost = 0.5 * k;
+        s.s2mCost = 0.0625 * k;
+        s.s2mInlierRatio = 0.875;
+        s.conditionNumber = 12.5 * k;
+        s.degenerateDirections = int(i);
+        s.prior = i == 0 ? "imu" : "odometry";
+        s.lidars = 1 + i;
+        s.deskewed = i != 1;
+        s.keyframe = i == 1;
+        s.recovered = i == 2;
+        s.hypotheses = int(2 * i);
+        s.s2sRejected = i == 0;
+        s.s2mRejected = i == 2;
+        s.skipped = i == 1;
+        s.skipReason = i == 1 ? "too few points (3)" : "";
+        s.mapPoints = 50000 + 7 * i;
+    }
+    const std::string path = locus::test::scratchDir("viz_csv_roundtrip") + "/s.csv";
+    {
+        locus::StatsCsvWriter w(path);
+        for (const auto& s : rows) w.write(s);
+    }
+    const auto back = locus::readStatsCsv(path);
+    ASSERT_EQ(back.size(), rows.size());
+    for (std::size_t i = 0; i < rows.size(); i++)
+    {
+        const locus::ScanStats &a = rows[i], &b = back[i];
+        EXPECT_EQ(a.index, b.index);
+        EXPECT_EQ(a.stamp, b.stamp);
+        EXPECT_EQ(a.pointsIn, b.pointsIn);
+        EXPECT_EQ(a.pointsFiltered, b.pointsFiltered);
+        EXPECT_EQ(a.leafSize, b.leafSize);
+        EXPECT_EQ(a.msTotal, b.msTotal);
+        EXPECT_EQ(a.msPreprocess, b.msPreprocess);
+        EXPECT_EQ(a.msScanToScan, b.msScanToScan);
+        EXPECT_EQ(a.msScanToMap, b.msScanToMap);
+        EXPECT_EQ(a.msMapUpdate, b.msMapUpdate);
+        EXPECT_EQ(a.cpuMs, b.cpuMs);
+        EXPECT_EQ(a.s2sIterations, b.s2sIterations);
+        EXPECT_EQ(a.s2mIterations, b.s2mIterations);
+        EXPECT_EQ(a.s2sCost, b.s2sCost);
+        EXPECT_EQ(a.s2mCost, b.s2mCost);
+        EXPECT_EQ(a.s2mInlierRatio, b.s2mInlierRatio);
+        EXPECT_EQ(a.conditionNumber, b.conditionNumber);
+        EXPECT_EQ(a.degenerateDirections, b.degenerateDirections);
+        EXPECT_EQ(a.prior, b.prior);
+        EXPECT_EQ(a.lidars, b.lidars);
+        EXPECT_EQ(a.deskewed, b.deskewed);
+        EXPECT_EQ(a.keyframe, b.keyframe);
+        EXPECT_EQ(a.recovered, b.recovered);
+        EXPECT_EQ(a.hypotheses, b.hypotheses);
+        EXPECT_EQ(a.s2sRejected, b.s2sRejected);
+        EXPECT_EQ(a.s2mRejected, b.s2mRejected);
+        EXPECT_EQ(a.skipped, b.skipped);
+        EXPECT_EQ(a.skipReason, b.skipReason);
+        EXPECT_EQ(a.mapPoints, b.mapPoints);
+    }
 }
 
 TEST(VizStatsCsv, BadFilesAreOneLineErrorsNamingFileLineAndColumn)
