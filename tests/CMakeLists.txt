@@ -11,6 +11,11 @@ target_compile_definitions(locus_test_support INTERFACE
   LOCUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LOCUS_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 
+# X Window Dump reader for the tests that screenshot a live window (not part of any module).
+add_library(locus_test_xwd STATIC support/XwdReader.cpp)
+target_include_directories(locus_test_xwd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(locus_test_xwd PUBLIC locus::common mrpt::img PRIVATE locus_warnings)
+
 # locus_add_test(NAME <name> SOURCES ... DEPENDS ...)
 function(locus_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;DEPENDS" ${ARGN})

@@ -4,7 +4,7 @@
 locus_add_module(NAME viz
   SOURCES src/Colormap.cpp src/ViewCamera.cpp src/Overlay.cpp src/OffscreenContext.cpp
           src/Snapshot.cpp src/Plot.cpp src/StatsCsv.cpp src/RunPlots.cpp src/RunReport.cpp
-          src/MapAssembly.cpp src/XwdReader.cpp
+          src/MapAssembly.cpp
   DEPENDS locus::common locus::io locus::eval locus::preprocess locus::odometry
           mrpt::opengl mrpt::img)
 # OffscreenContext.cpp calls EGL and GL directly (context switching, pixel pack alignment); the

@@ -6,5 +6,5 @@ add_dependencies(test_viz locus-snapshot locus-eval)
 
 # The live viewer under a virtual X server (xvfb-run, xwd, xdotool), kept apart because it takes
 # several seconds.
-locus_add_test(NAME test_viewer SOURCES test_viewer.cpp DEPENDS locus::viz)
+locus_add_test(NAME test_viewer SOURCES test_viewer.cpp DEPENDS locus::viz locus_test_xwd)
 add_dependencies(test_viewer locus-viewer)

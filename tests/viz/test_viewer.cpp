@@ -1,14 +1,14 @@
 // locus-viewer for real under a virtual X server: it starts, renders the scene (checked on an X
 // screenshot taken with xwd), and quits on the q key or after --quit-after.
 #include <gtest/gtest.h>
-#include <locus/viz/ImageIO.h>
+#include <locus/common/Timing.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
+#include "XwdReader.h"
 #include "locus_test_data.h"
 #include "viz_test_util.h"
 
@@ -71,19 +71,18 @@ TEST(VizViewer, RendersUnderXvfbAndQuitsOnKeyQ)
                                "-out " +
                                dir + "/noscan.xwd; xdotool key q; wait $P; echo $? >" + dir +
                                "/viewer.rc";
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = locus::MonotonicClock::now();
     const int rc = std::system(
         ("xvfb-run -a -s '-screen 0 1024x768x24' sh -c '" + script + "' >" + dir + "/xvfb.log 2>&1")
             .c_str());
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs = locus::msSince(t0) / 1e3;
     ASSERT_EQ(rc, 0) << slurp(dir + "/xvfb.log");
     EXPECT_EQ(slurp(dir + "/viewer.rc"), "0\n") << slurp(dir + "/viewer.err");
     EXPECT_EQ(slurp(ready), "scans 6\n");
     EXPECT_NE(slurp(dir + "/viewer.out").find("6 scans (6 posed, 0 skipped)"), std::string::npos);
     EXPECT_LT(secs, 50) << "the viewer did not quit on the q key";
 
-    const mrpt::img::CImage img = locus::readXwd(shot);
+    const mrpt::img::CImage img = locus::test::readXwd(shot);
     locus::saveImage(img, dir + "/shot.png");
     ASSERT_EQ(img.getWidth(), 1024u);  // the whole virtual screen
     ASSERT_EQ(img.getHeight(), 768u);
@@ -107,7 +106,7 @@ TEST(VizViewer, RendersUnderXvfbAndQuitsOnKeyQ)
     EXPECT_EQ(outside, 0u);
 
     // Key 1 hid the scan layer.
-    const mrpt::img::CImage hidden = locus::readXwd(dir + "/noscan.xwd");
+    const mrpt::img::CImage hidden = locus::test::readXwd(dir + "/noscan.xwd");
     locus::saveImage(hidden, dir + "/noscan.png");
     std::size_t scanAfter = 0;
     for (int y = 0; y < 600; y++)

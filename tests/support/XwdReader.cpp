@@ -1,15 +1,16 @@
 // X Window Dump reader. Layout (X11 XWDFile.h, file version 7): a header of 25 big-endian CARD32
 // fields, the window name (up to header_size), ncolors 12-byte colour entries, then the pixels
 // in the byte order the header gives.
+#include "XwdReader.h"
+
 #include <locus/common/Error.h>
-#include <locus/viz/ImageIO.h>
 
 #include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <vector>
 
-namespace locus
+namespace locus::test
 {
 namespace
 {
@@ -123,4 +124,4 @@ mrpt::img::CImage readXwd(const std::string& path)
     return img;
 }
 
-}  // namespace locus
+}  // namespace locus::test
