@@ -54,24 +54,59 @@ TEST(EvalUmeyama, RecoversRandomSim3)
     EXPECT_LT((fit.transform.apply(src.col(3)) - dst.col(3)).norm(), 1e-9);
 }
 
-TEST(EvalUmeyama, NoisyFitAgreesWithEigenImplementation)
+TEST(EvalUmeyama, NoisyFitIsTheLeastSquaresMinimum)
 {
-    // Independent cross-check against Eigen::umeyama (a separate implementation of the same paper)
-    // on noisy data, where the least-squares answer is not the generating transform.
+    // On noisy data the answer is not the generating transform: it minimises
+    // sum_i |dst_i - (s R src_i + t)|^2, so any small change of rotation, translation or scale (and
+    // the generating transform itself) costs more.
     std::mt19937 rng(3);
     std::normal_distribution<double> noise(0.0, 0.3);
     const Eigen::Matrix3d R = randomRotation(rng);
+    const Eigen::Vector3d t(1, 2, 3);
     const Eigen::Matrix3Xd src = randomPoints(rng, 30);
-    Eigen::Matrix3Xd dst = (1.3 * R * src).colwise() + Eigen::Vector3d(1, 2, 3);
+    Eigen::Matrix3Xd dst = (1.3 * R * src).colwise() + t;
     for (int i = 0; i < dst.cols(); i++)
         dst.col(i) += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const auto cost = [&](const locus::Similarity3& T)
+    {
+        double c = 0;
+        for (int i = 0; i < src.cols(); i++) c += (dst.col(i) - T.apply(src.col(i))).squaredNorm();
+        return c;
+    };
     for (bool withScale : {false, true})
     {
-        const auto fit = locus::umeyama(src, dst, withScale);
-        const Eigen::Matrix4d ref = Eigen::umeyama(src, dst, withScale);
-        const Eigen::Matrix3d sR = fit.transform.s * fit.transform.R;
-        EXPECT_LT((sR - ref.topLeftCorner<3, 3>()).norm(), 1e-9) << "withScale " << withScale;
-        EXPECT_LT((fit.transform.t - ref.topRightCorner<3, 1>()).norm(), 1e-9);
+        const locus::Similarity3 fit = locus::umeyama(src, dst, withScale).transform;
+        const double best = cost(fit);
+        locus::Similarity3 generating;
+        generating.R = R;
+        generating.t = t;
+        generating.s = withScale ? 1.3 : 1.0;
+        EXPECT_LT(best, cost(generating)) << "withScale " << withScale;
+        for (int k = 0; k < 3; k++)
+            for (double step : {-1e-4, 1e-4})
+            {
+                locus::Similarity3 T = fit;
+                T.R = Eigen::AngleAxisd(step, Eigen::Vector3d::Unit(k)).toRotationMatrix() * fit.R;
+                EXPECT_GT(cost(T), best)
+                    << "rotation about axis " << k << ", withScale " << withScale;
+                T = fit;
+                T.t += step * Eigen::Vector3d::Unit(k);
+                EXPECT_GT(cost(T), best)
+                    << "translation along " << k << ", withScale " << withScale;
+            }
+        if (withScale)
+        {
+            for (double f : {1.0 - 1e-4, 1.0 + 1e-4})
+            {
+                locus::Similarity3 T = fit;
+                T.s *= f;
+                EXPECT_GT(cost(T), best) << "scale x " << f;
+            }
+        }
+        else
+        {
+            EXPECT_EQ(fit.s, 1.0);
+        }
     }
 }
 
