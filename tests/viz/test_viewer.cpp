@@ -2,6 +2,7 @@
 // screenshot taken with xwd), and quits on the q key or after --quit-after.
 #include <gtest/gtest.h>
 #include <locus/common/Timing.h>
+#include <locus/viz/ImageIO.h>
 
 #include <cstdlib>
 #include <filesystem>
