@@ -143,8 +143,9 @@ bool ScanMatcher::looksWrong(const RegistrationResult& r) const
     if (!r.valid) return true;
     const auto& rp = params_.recovery;
     if (r.inlierRatio < rp.minInlierRatio) return true;
+    // against the upper median of the recent ratios (the nearest-rank 50th percentile)
     return recentInliers_.size() >= 3 &&
-           r.inlierRatio < rp.relativeInlierDrop * median(recentInliers_);
+           r.inlierRatio < rp.relativeInlierDrop * percentile(recentInliers_, 0.5);
 }
 
 void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanStats& st)

@@ -1,3 +1,4 @@
+#include <locus/common/EnumNames.h>
 #include <locus/common/Error.h>
 #include <locus/viz/Colormap.h>
 #include <locus/viz/Snapshot.h>
@@ -378,14 +379,14 @@ void drawOverlays(mrpt::img::CImage& img, const PointCloud& map,
         drawColourBar(img, opt, st, top, info.colorMin, info.colorMax);
     if (opt.scaleBar && cam.orthographic) info.scaleBarMetres = drawScaleBar(img, cam, opt, st);
 }
+constexpr auto kPointColoringNames = makeEnumNames<PointColoring>(
+    "color", {{PointColoring::Height, "height"}, {PointColoring::Intensity, "intensity"}});
 
 }  // namespace
 
 PointColoring parsePointColoring(const std::string& name)
 {
-    if (name == "height") return PointColoring::Height;
-    if (name == "intensity") return PointColoring::Intensity;
-    throw Error("color '" + name + "': unknown (expected height or intensity)");
+    return kPointColoringNames.parse(name);
 }
 
 struct SnapshotRenderer::Impl
