@@ -25,7 +25,8 @@
 # resolution), the stats CSVs agree in every non-timing column (all but ms_*, cpu_ms and map_points,
 # which counts what the double-buffered map's background thread has not merged yet) and the
 # final local maps (--out-map, binary PLY: float bits) are the same bytes. One line per run:
-#   NAME  SCANS scans  identical: yes|no  [max |dp| D m over the TUM stamps; what differs]
+#   NAME  SCANS  identical: yes|no  [max |dp| D m, max rot D deg over the common TUM stamps; what
+#   differs: tum / stats (the columns) / map]   (input lines: NAME  SIZE MB  identical: yes|no)
 # then `compare: N identical, M different` (exit 1 if M > 0; exit 2 if a build fails). A run that
 # fails (non-zero exit) in either revision counts as different. Cost after the builds: ~6 CPU-min
 # for both revisions (odometry 290 CPU-s, inputs ~70), i.e. ~4 min on 2 free cores; measured 20 min
