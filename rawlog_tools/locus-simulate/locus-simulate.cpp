@@ -2,7 +2,7 @@
 //   locus-simulate --world tunnel|cave|urban --robot husky|spot --length M --out FILE.rawlog
 //                  --out-gt FILE.tum [--seed N] [--speed M/S] [--yaw-rate-deg S]
 //                  [--dropout LABEL:START:DURATION]... [--lidar-format velodyne|pointcloud]
-//                  [--range-noise S] ...
+//                  [--range-noise S] [--featureless-length M [--feature-length M]] ...
 // Observations are streamed in timestamp order to an observation-only gzip rawlog; the TUM file
 // holds the base_link pose at every lidar sweep timestamp (= sweep start). Same arguments, same
 // bytes. Bad input prints one line "error: ..." on stderr and exits 1.
@@ -71,6 +71,17 @@ int run(int argc, char** argv)
         "Tunnel wall boxes / urban wall cabinets per 100 m (default 4; 0: a perfectly "
         "self-similar tunnel)",
         false, 4, "N", cmd);
+    TCLAP::ValueArg<double> aFeatureless(
+        "", "featureless-length",
+        "Tunnel only: featureless stretches of M metres (no wall boxes) alternating with "
+        "--feature-length metres with them, the first one --feature-length past the start "
+        "(default 0: none)",
+        false, 0, "M", cmd);
+    TCLAP::ValueArg<double> aFeatureLength(
+        "", "feature-length",
+        "Tunnel only: metres with wall boxes before and between featureless stretches "
+        "(default 100)",
+        false, 100, "M", cmd);
     TCLAP::SwitchArg aStraight("", "straight", "Tunnel without bends", cmd);
     TCLAP::ValueArg<double> aStart("", "start-time",
                                    "UNIX time of the run start (default 1700000000)", false,
@@ -96,9 +107,13 @@ int run(int argc, char** argv)
     cfg.lidar.rangeNoise = aNoise.getValue();
     cfg.featuresPer100m = aFeatures.getValue();
     cfg.straight = aStraight.getValue();
+    cfg.featurelessLength = aFeatureless.getValue();
+    cfg.featureLength = aFeatureLength.getValue();
     cfg.startTime = aStart.getValue();
     if (cfg.straight && cfg.world != sim::WorldKind::Tunnel)
         throw locus::Error("--straight: only for --world tunnel");
+    if ((aFeatureless.isSet() || aFeatureLength.isSet()) && cfg.world != sim::WorldKind::Tunnel)
+        throw locus::Error("--featureless-length / --feature-length: only for --world tunnel");
 
     const auto t0 = std::chrono::steady_clock::now();
     sim::Simulator simulator(cfg);

@@ -10,6 +10,7 @@
 #include <locus/simulation/UrbanWorld.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -208,6 +209,56 @@ TEST(TubeWorld, RayInAStraightTunnelHitsAtTheAnalyticDistance)
     EXPECT_NEAR(hit.range, 10 - xBegin, 1e-12);
     EXPECT_NEAR(hit.normal.x(), 1.0, 1e-12);
     (void)misses;
+}
+
+TEST(TubeWorld, FeaturelessStretchesDropOnlyTheirWallBoxes)
+{
+    WorldParams p;
+    p.length = 600;
+    p.seed = 3;
+    p.featuresPer100m = 20;
+    const auto full = TubeWorld::tunnel(p);
+    p.featurelessLength = 60;
+    p.featureLength = 80;
+    const auto holes = TubeWorld::tunnel(p);
+    // Arc length of a box: the projection of its centre on the (bent) centre line.
+    const auto arc = [&](const TubeWorld& w, const TubeWorld::Feature& f)
+    {
+        double best = 1e18, sBest = 0;
+        for (double s = 0; s <= p.length + 2 * p.padding; s += 0.1)
+        {
+            const double d = (w.centreLine().position(s) - f.centre).squaredNorm();
+            if (d < best) best = d, sBest = s;
+        }
+        return sBest;
+    };
+    std::size_t kept = 0, inStretch = 0;
+    for (const auto& f : full->features())
+    {
+        const double s = arc(*full, f);
+        // Boxes within 0.5 m of a stretch boundary may project to either side of it.
+        const bool nearEdge = p.inFeaturelessStretch(s - 0.5) != p.inFeaturelessStretch(s + 0.5);
+        const bool found =
+            std::any_of(holes->features().begin(), holes->features().end(),
+                        [&](const TubeWorld::Feature& g)
+                        { return (g.centre - f.centre).norm() == 0 && g.halfSize == f.halfSize; });
+        kept += found;
+        if (nearEdge) continue;
+        EXPECT_EQ(found, !p.inFeaturelessStretch(s)) << "box at s = " << s;
+        inStretch += p.inFeaturelessStretch(s);
+    }
+    EXPECT_EQ(kept, holes->features().size());  // every remaining box is one of the full world's
+    EXPECT_GT(inStretch, 20u);                  // ~4 stretches of 60 m at 20 boxes per 100 m
+    // The stretches: [padding + 80, padding + 140), [padding + 220, padding + 280), ...
+    EXPECT_FALSE(p.inFeaturelessStretch(p.padding + 79.9));
+    EXPECT_TRUE(p.inFeaturelessStretch(p.padding + 80.1));
+    EXPECT_TRUE(p.inFeaturelessStretch(p.padding + 139.9));
+    EXPECT_FALSE(p.inFeaturelessStretch(p.padding + 140.1));
+    EXPECT_TRUE(p.inFeaturelessStretch(p.padding + 220.1));
+    p.featurelessLength = 0;
+    EXPECT_FALSE(p.inFeaturelessStretch(p.padding + 100));
+    p.featurelessLength = -1;
+    EXPECT_THROW(TubeWorld::tunnel(p), locus::Error);
 }
 
 TEST(TubeWorld, CurvedTunnelAndCaveCastsAgreeWithPointMembership)

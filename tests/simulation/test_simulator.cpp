@@ -302,6 +302,12 @@ TEST(LocusSimulate, BadArgumentsAreOneLineErrors)
         {"--world cave --robot spot --length -3", "error: world length"},
         {"--world cave --robot spot --length 5 --lidar-format pcd", "error: lidar format 'pcd'"},
         {"--world cave --robot spot --length 5 --range-noise 2", "range noise"},
+        {"--world cave --robot spot --length 5 --featureless-length 30",
+         "error: --featureless-length / --feature-length: only for --world tunnel"},
+        {"--world tunnel --robot spot --length 5 --featureless-length -1",
+         "error: world featurelessLength"},
+        {"--world tunnel --robot spot --length 5 --featureless-length 30 --feature-length 0",
+         "error: world featureLength"},
     };
     for (const auto& c : cases)
     {

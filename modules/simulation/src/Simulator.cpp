@@ -55,6 +55,8 @@ Simulator::Simulator(const SimulationConfig& config)
     wp.pathHeight = robot_.baseHeight;
     wp.featuresPer100m = config.featuresPer100m;
     wp.straight = config.straight;
+    wp.featurelessLength = config.featurelessLength;
+    wp.featureLength = config.featureLength;
     world_ = makeWorld(config.world, wp);
     MotionParams mp = config.motion;
     if (mp.speed <= 0) mp.speed = robot_.nominalSpeed;

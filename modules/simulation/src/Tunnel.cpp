@@ -81,6 +81,8 @@ std::unique_ptr<TubeWorld> TubeWorld::tunnel(const WorldParams& params, const Tu
                           frng.uniform(0.15, 0.6)};
             f.centre = wall;  // half of the box inside the rock: it protrudes halfSize.y()
             f.reflectivity = static_cast<float>(frng.uniform(0.6, 0.9));
+            // Dropped only after every draw: the features outside the stretches are the same.
+            if (params.inFeaturelessStretch(s)) continue;
             w->features_.push_back(f);
         }
     }

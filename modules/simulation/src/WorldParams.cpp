@@ -29,6 +29,14 @@ std::string toString(WorldKind kind)
     return "?";
 }
 
+bool WorldParams::inFeaturelessStretch(double s) const
+{
+    if (featurelessLength <= 0) return false;
+    const double u = s - padding - featureLength;  // 0 at the start of the first stretch
+    if (u < 0) return false;
+    return std::fmod(u, featureLength + featurelessLength) < featurelessLength;
+}
+
 namespace detail
 {
 void validate(const WorldParams& p)
@@ -43,6 +51,12 @@ void validate(const WorldParams& p)
     if (!(p.featuresPer100m >= 0 && p.featuresPer100m <= 200))
         throw Error("world featuresPer100m " + std::to_string(p.featuresPer100m) +
                     ": must be in [0, 200]");
+    if (!(p.featurelessLength >= 0 && p.featurelessLength <= 1e6))
+        throw Error("world featurelessLength " + std::to_string(p.featurelessLength) +
+                    ": must be in [0, 1e6] m");
+    if (!(p.featureLength >= 1 && p.featureLength <= 1e6))
+        throw Error("world featureLength " + std::to_string(p.featureLength) +
+                    ": must be in [1, 1e6] m");
 }
 }  // namespace detail
 

@@ -34,11 +34,13 @@ struct SimulationConfig
 {
     WorldKind world = WorldKind::Tunnel;
     RobotKind robot = RobotKind::Husky;
-    double length = 100;         ///< metres driven
-    std::uint64_t seed = 1;      ///< world, trajectory and all noise derive from it
-    double featuresPer100m = 4;  ///< see WorldParams
-    bool straight = false;       ///< tunnel without bends
-    MotionParams motion;         ///< motion.speed <= 0: the robot's nominal speed
+    double length = 100;           ///< metres driven
+    std::uint64_t seed = 1;        ///< world, trajectory and all noise derive from it
+    double featuresPer100m = 4;    ///< see WorldParams
+    bool straight = false;         ///< tunnel without bends
+    double featurelessLength = 0;  ///< see WorldParams (tunnel only)
+    double featureLength = 100;    ///< see WorldParams (tunnel only)
+    MotionParams motion;           ///< motion.speed <= 0: the robot's nominal speed
     LidarParams lidar;
     std::vector<Dropout> dropouts;
     double startTime = 1700000000.0;  ///< UNIX time of the run start (s)

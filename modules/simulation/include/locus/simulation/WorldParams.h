@@ -28,6 +28,15 @@ struct WorldParams
     double featuresPer100m = 4;  ///< tunnel wall boxes / urban wall cabinets per 100 m (0: none,
                                  ///< the tunnel is then perfectly self-similar)
     bool straight = false;       ///< tunnel only: no bends
+    /// Tunnel only: featureless stretches of this many metres (0: none) that alternate with
+    /// featureLength metres carrying wall features, from featureLength past the start: wall
+    /// boxes falling in a stretch are dropped (the others stay exactly where they were).
+    double featurelessLength = 0;
+    double featureLength = 100;  ///< tunnel only: metres with features between the stretches
+
+    /// Whether arc length s (world coordinates: 0 at the far end of the start padding) lies in
+    /// a featureless stretch.
+    bool inFeaturelessStretch(double s) const;
 };
 
 /// Builds a world; throws locus::Error on invalid parameters (naming the parameter).
