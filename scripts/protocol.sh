@@ -44,8 +44,9 @@
 #     identity (translation). Target <= 5 mm.
 #   sim_<world>_s<seed>_v<speed>[_fl<len>]_{lidar,wheel}: locus-simulate --robot husky (3 VLP-16,
 #     IMU, wheel odometry) --length M; "lidar": the rawlog's IMU and odometry ignored (pure lidar),
-#     "wheel": the odometry and IMU priors as in the params file. --featureless-length: tunnel
-#     stretches without wall boxes between 100 m with them. locus-eval --align origin; APE max as
+#     "wheel": the odometry and IMU priors as in the params file. _fl<len>: --featureless-length
+#     <len> --feature-length 50, tunnel stretches of <len> m without wall boxes from 50 m on,
+#     50 m with boxes between them. locus-eval --align origin; APE max as
 #     % of the ground-truth distance. Target pure lidar <= 1 %, with wheel odometry <= 0.5 %
 #     (the issue states these for tunnels and caves at 500 m; the urban rows use the same).
 #   Latency, every row: max ms_total <= 3x that run's median (column max/med; ms_total is wall
@@ -109,6 +110,9 @@ row udacity_data2_loop tuning loop udacity_data2_loop "udacity data_2_first50 fw
 for s in velodyne_vlp16 hesai_pandar40p hesai_pandarqt64 hesai_pandarxt32m; do
   row static_$s tuning static static_$s "nebula static $s, 5 scans"
 done
+# Featureless stretches alternate with FEATURE_LENGTH metres with wall boxes (4 per 100 m), the
+# first from FEATURE_LENGTH past the start: 50 m puts a stretch in runs as short as 80 m.
+FEATURE_LENGTH=50
 # Simulator: world seed speed featureless-length split. Tuning: seeds 1-3; held-out: seeds >= 100
 # with a featureless length (45 m) and speed combinations not in the tuning rows.
 SIMS=(
@@ -214,7 +218,7 @@ static_input() {
 sim_input() {  # key world seed speed featureless
   local key=$1 dir=$OUT/inputs/$1_L$SIM_LENGTH tmp=$OUT/inputs/$1_L$SIM_LENGTH.tmp
   local fl=()
-  [ "$5" = 0 ] || fl=(--featureless-length "$5")
+  [ "$5" = 0 ] || fl=(--featureless-length "$5" --feature-length "$FEATURE_LENGTH")
   rm -rf "$tmp"; mkdir -p "$tmp"
   "$BIN/locus-simulate" --world "$2" --robot husky --length "$SIM_LENGTH" --seed "$3" --speed "$4" \
     "${fl[@]}" --quiet --out "$tmp/in.rawlog" --out-gt "$tmp/gt.tum" >"$tmp/simulate.log" 2>&1 ||
@@ -350,19 +354,16 @@ run_row_task() { run_row "$1"; }
 # ---------------------------------------------------------------------------------------------
 T0=$(date +%s)
 keys=(); for r in "${ROWS[@]}"; do IFS='|' read -r _ _ _ key _ <<<"$r"; keys+=("$key"); done
-mapfile -t keys < <(printf '%s\n' "${keys[@]}" | awk '!seen[$0]++')
+# Unique, the simulator inputs (the slowest) first.
+mapfile -t keys < <(printf '%s\n' "${keys[@]}" | awk '!seen[$0]++' | awk '/^sim_/ { print; next } { rest[++n] = $0 }
+                    END { for (i = 1; i <= n; i++) print rest[i] }')
 echo "protocol: ${#ROWS[@]} rows, ${#keys[@]} inputs, sim length $SIM_LENGTH m, $JOBS job(s), binaries $BIN" >&2
 crashed=0
 if [ $TABLE_ONLY = 0 ]; then
   echo "started $(date -u '+%Y-%m-%d %H:%M UTC'), $JOBS job(s), load at start $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?'), sim length $SIM_LENGTH m" >"$OUT/run_info.txt"
   run_parallel make_input_task "${keys[@]}" || die "input generation failed (messages above)"
   echo "protocol: inputs ready after $(($(date +%s) - T0)) s; running" >&2
-  # The longest rows (simulator, pure lidar first) start first: better packing with --jobs.
-  queue=()
-  for r in "${ROWS[@]}"; do [[ "$r" == *"|sim_lidar|"* ]] && queue+=("$r"); done
-  for r in "${ROWS[@]}"; do [[ "$r" == *"|sim_wheel|"* ]] && queue+=("$r"); done
-  for r in "${ROWS[@]}"; do [[ "$r" == *"|sim_"* ]] || queue+=("$r"); done
-  run_parallel run_row_task "${queue[@]}" || crashed=1
+  run_parallel run_row_task "${ROWS[@]}" || crashed=1
 fi
 
 header() {
