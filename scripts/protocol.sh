@@ -6,6 +6,7 @@
 #
 #   scripts/protocol.sh [--quick] [--sim-length M] [--bin DIR] [--params FILE]
 #                       [--odom-params FILE] [--out DIR] [--jobs N] [--only REGEX] [--list]
+#                       [--table-only]
 #
 #   --quick          a small subset for development (< 5 min on a free core; sim length 40 m)
 #   --sim-length M   metres driven in every simulator run (default 500, the definition of done)
@@ -22,7 +23,7 @@
 #                    eval.json (rows with ground truth), odometry.log and result.tsv;
 #                    DIR/inputs/ the generated rawlogs and reference trajectories (re-used when
 #                    present: delete it after changing pointclouds2rawlog or locus-simulate);
-#                    DIR/table.txt the printed table.
+#                    DIR/table.txt the printed table (not rewritten by --table-only).
 #   --jobs N         rows run in parallel (default 1). Trajectories and every accuracy number do
 #                    not depend on it (each run is deterministic, threads from the params file);
 #                    the ms_total latencies are wall-clock and do, so measure latency with -j 1.
@@ -366,6 +367,8 @@ if [ $TABLE_ONLY = 0 ]; then
   run_parallel run_row_task "${ROWS[@]}" || crashed=1
 fi
 
+if [ $TABLE_ONLY = 1 ]; then NO_RESULT="no result (not run, or still running)"
+else NO_RESULT="ERROR (no result: see $OUT/<row>/odometry.log)"; fi
 header() {
   printf '%-32s %-8s %5s %4s %8s %8s %6s %7s %7s %7s %7s %7s %7s %7s %7s  %-21s %s\n' \
     row split scans skip rmse_m max_m max_% loop_% stat_mm med_ms p99_ms max_ms max/med cpu_med cpu_x \
@@ -385,7 +388,7 @@ fmt_row() {
   header
   for r in "${ROWS[@]}"; do
     n=${r%%|*}
-    if [ -f "$OUT/$n/result.tsv" ]; then fmt_row "$OUT/$n/result.tsv"; else printf '%-32s %s\n' "$n" "ERROR (no result)"; fi
+    if [ -f "$OUT/$n/result.tsv" ]; then fmt_row "$OUT/$n/result.tsv"; else printf '%-32s %s\n' "$n" "$NO_RESULT"; fi
   done
   if printf '%s\n' "${ROWS[@]}" | grep -q '|held-out|'; then
     echo
@@ -394,7 +397,7 @@ fmt_row() {
     for r in "${ROWS[@]}"; do
       IFS='|' read -r n sp _ _ d <<<"$r"
       [ "$sp" = held-out ] || continue
-      if [ -f "$OUT/$n/result.tsv" ]; then fmt_row "$OUT/$n/result.tsv"; else printf '%-32s %s\n' "$n" "ERROR (no result)"; fi
+      if [ -f "$OUT/$n/result.tsv" ]; then fmt_row "$OUT/$n/result.tsv"; else printf '%-32s %s\n' "$n" "$NO_RESULT"; fi
     done
     for r in "${ROWS[@]}"; do
       IFS='|' read -r n sp _ _ d <<<"$r"
@@ -404,5 +407,5 @@ fmt_row() {
   passed=$(cat "$OUT"/*/result.tsv 2>/dev/null | awk -F'\t' -v list="$(printf '%s\n' "${ROWS[@]}" | cut -d'|' -f1 | tr '\n' ' ')" \
     'BEGIN { split(list, a, " "); for (i in a) want[a[i]] = 1 } ($1 in want) && $15 == "PASS" { p++ } END { print p + 0 }')
   echo "passed $passed of ${#ROWS[@]} rows; $(($(date +%s) - T0)) s"
-} | tee "$OUT/table.txt"
+} | if [ $TABLE_ONLY = 0 ]; then tee "$OUT/table.txt"; else cat; fi
 exit $crashed
