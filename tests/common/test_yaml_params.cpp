@@ -228,3 +228,20 @@ TEST(YamlParams, TwoThreadsParseAtTheSameTime)
     b.join();
     EXPECT_EQ(mismatches.load(), 0);
 }
+
+TEST(YamlParams, MessagesStayOnOneLineForKeysAndValuesWithControlCharacters)
+{
+    // A plain key folded over lines inside a flow map (found by fuzz_params), an escaped newline
+    // in a quoted value and a tab in a key: every message is one line, with the characters escaped.
+    const auto folded = errorOf([] { sec("m: {ke\n\n y, z: 1}\n"); });
+    ASSERT_FALSE(folded.empty());
+    EXPECT_EQ(folded.find('\n'), std::string::npos) << folded;
+    EXPECT_EQ(folded.rfind("t.yaml", 0), 0u) << folded;
+
+    auto s = sec("n: \"1\\n2\"\n\"a\\tb\": 3\n");
+    const auto value = errorOf([&] { s.getDouble("n", 0, 0, 10); });
+    EXPECT_NE(value.find("got '1\\n2'"), std::string::npos) << value;
+    const auto key = errorOf([&] { s.finish(); });
+    EXPECT_NE(key.find("key 'a\\tb'"), std::string::npos) << key;
+    EXPECT_EQ(key.find('\t'), std::string::npos) << key;
+}

@@ -31,6 +31,32 @@ std::string trim(const std::string& s)
     return s.substr(b, e - b + 1);
 }
 
+/// A key path as it may stand in a one-line message: control characters (a plain key folded over
+/// lines, a tab) written as escapes.
+std::string printable(const std::string& s)
+{
+    std::string out;
+    out.reserve(s.size());
+    for (const char c : s)
+    {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n')
+            out += "\\n";
+        else if (c == '\t')
+            out += "\\t";
+        else if (u < 0x20 || u == 0x7f)
+        {
+            static const char* hex = "0123456789abcdef";
+            out += "\\x";
+            out += hex[u >> 4];
+            out += hex[u & 15];
+        }
+        else
+            out += c;
+    }
+    return out;
+}
+
 /// A 1-based line and column of the text (line 0: unknown).
 struct TextPos
 {
@@ -160,7 +186,8 @@ class TreeBuilder
     [[noreturn]] void fail(const TextPos& p, const std::string& path,
                            const std::string& problem) const
     {
-        throw Error(at(origin_, p) + ": key '" + (path.empty() ? "<top>" : path) + "': " + problem);
+        throw Error(at(origin_, p) + ": key '" + (path.empty() ? "<top>" : printable(path)) +
+                    "': " + problem);
     }
 
     /// A scalar's text (unquoted, escapes and folding applied).
@@ -311,12 +338,13 @@ YamlSection::YamlSection(const mrpt::containers::yaml& node, std::string origin,
     : node_(node), origin_(std::move(origin)), path_(std::move(path))
 {
     if (!node_.isNullNode() && !node_.isMap())
-        throw Error(origin_ + ": '" + (path_.empty() ? "<top>" : path_) + "' must be a map");
+        throw Error(origin_ + ": '" + (path_.empty() ? "<top>" : printable(path_)) +
+                    "' must be a map");
 }
 
 std::string YamlSection::where(const std::string& key) const
 {
-    return origin_ + ": key '" + (path_.empty() ? key : path_ + "." + key) + "'";
+    return origin_ + ": key '" + printable(path_.empty() ? key : path_ + "." + key) + "'";
 }
 
 bool YamlSection::has(const std::string& key) const
@@ -358,7 +386,7 @@ double YamlSection::getDouble(const std::string& key, double def, double min, do
         errno = 0;
         v = std::strtod(s.c_str(), &end);
         if (s.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-            throw Error(where(key) + ": expected a number, got '" + s + "'");
+            throw Error(where(key) + ": expected a number, got '" + printable(s) + "'");
     }
     if (v < min || v > max)
     {
@@ -380,7 +408,7 @@ int YamlSection::getInt(const std::string& key, int def, int min, int max)
         errno = 0;
         v = std::strtol(s.c_str(), &end, 10);
         if (s.empty() || *end != '\0' || errno == ERANGE)
-            throw Error(where(key) + ": expected an integer, got '" + s + "'");
+            throw Error(where(key) + ": expected an integer, got '" + printable(s) + "'");
     }
     if (v < min || v > max)
         throw Error(where(key) + ": value " + std::to_string(v) + " is out of range [" +
@@ -395,7 +423,7 @@ bool YamlSection::getBool(const std::string& key, bool def)
     const std::string s = scalarText(key, *n);
     if (s == "true" || s == "True" || s == "TRUE") return true;
     if (s == "false" || s == "False" || s == "FALSE") return false;
-    throw Error(where(key) + ": expected true or false, got '" + s + "'");
+    throw Error(where(key) + ": expected true or false, got '" + printable(s) + "'");
 }
 
 std::string YamlSection::getString(const std::string& key, const std::string& def)
@@ -421,7 +449,7 @@ std::string YamlSection::getEnum(const std::string& key, const std::string& def,
 void YamlSection::throwNotOneOf(const std::string& key, const std::string& value,
                                 const std::string& allowed) const
 {
-    throw Error(where(key) + ": value '" + value + "' is not one of {" + allowed + "}");
+    throw Error(where(key) + ": value '" + printable(value) + "' is not one of {" + allowed + "}");
 }
 
 YamlSection YamlSection::section(const std::string& key)
