@@ -43,6 +43,16 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   freshness: 0.4        # s: a source is healthy while its last message is younger than this
   max_extrapolation: 0.05
   gravity_sigma: 0.0    # rad, scan-to-submap roll/pitch prior from the IMU orientation (0 = off)
+  # MAP registration: the predicted motion is a soft Gaussian prior of both stages; the
+  # scan-to-submap result must pass an innovation test against it (99.9 % chi-square), else an
+  # odometry/IMU prior is replaced by constant velocity (stats: prior_rejected) or recovery runs.
+  motion_prior: true
+  odometry_sigma_translation: 0.1   # m per s of prediction (1 cm per scan at 10 Hz)
+  odometry_sigma_rotation: 0.05     # rad per s
+  imu_sigma_rotation: 0.02          # rad per s
+  acceleration_sigma: 0.5           # m/s^2: constant velocity sigma = dt^2 sqrt(a^2 + a_rms^2),
+  angular_acceleration_sigma: 0.5   # rad/s^2   a_rms from the model's last deviation_window steps
+  deviation_window: 20
 
 degeneracy:             # tunnels: weak translation directions keep the prior's motion
   enabled: true
@@ -64,8 +74,6 @@ scan_to_scan:           # paper step 7
   max_translation: 1.0  # m: bigger steps are rejected (prior kept)
   max_rotation: 1.0     # rad
   gate_leaf_factor: 0.0 # gate = max(max_correspondence_distance, factor * leaf)
-  prior_sigma_translation: 0.0  # m per scan: soft odometry prior (MAP), 0 = the prior only seeds
-  prior_sigma_rotation: 0.0     # rad per scan   (applied when the prior source is odometry)
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -79,8 +87,6 @@ scan_to_map:            # paper step 8
   max_translation: 1.0
   max_rotation: 1.0
   gate_leaf_factor: 1.0 # map points are voxel centroids: gate at least one leaf
-  prior_sigma_translation: 0.0  # m per scan: soft odometry prior (MAP), 0 = the prior only seeds
-  prior_sigma_rotation: 0.0     # rad per scan   (applied when the prior source is odometry)
 
 keyframes:              # paper step 9
   translation: 1.0
@@ -98,10 +104,11 @@ map:                    # paper step 10 (sliding window)
   voxel_size: 1.0       # voxel_hash
   voxel_max_points: 20  # voxel_hash
 
-recovery:               # wrong-minimum detection + multi-hypothesis re-initialisation
+recovery:               # a failed / implausible / inconsistent (innovation) result: re-initialisation
   enabled: true
-  min_inlier_ratio: 0.6
-  relative_inlier_drop: 0.75
+  min_inlier_ratio: 0.6       # extra trigger (0 = off): inlier ratio below this
+  relative_inlier_drop: 0.75  # extra trigger (0 = off): below this fraction of the recent median
+  score_points: 256           # each hypothesis is scored by one association pass on this many points
   yaw_step_deg: 15.0
   max_yaw_deg: 60.0
   try_identity: true

@@ -6,20 +6,18 @@ preprocess:
   voxel:
     n_desired: 3000
 scan_to_scan:
-  prior_sigma_translation: 0.01   # m per scan: wheel odometry holds the tunnel axis (soft prior)
-  prior_sigma_rotation: 0.005     # rad per scan: ... and the yaw coupled to it in bends
   max_correspondence_distance: 1.0
   max_translation: 1.0
   max_rotation: 1.0
 scan_to_map:
-  prior_sigma_translation: 0.01
-  prior_sigma_rotation: 0.005
   max_iterations: 20
 map:
   window_half_size: 50.0
   recenter_distance: 25.0
 priors:
   gravity_sigma: 0.002  # rad: IMU roll/pitch pin the roll that a circular tunnel leaves weak
+  odometry_sigma_translation: 0.1  # m/s (1 cm per scan): wheel odometry holds the tunnel axis
+  odometry_sigma_rotation: 0.05    # rad/s: ... and the yaw coupled to it in bends
 lidars:                 # the three VLP-16 of the NeBula Husky (labels of rawlog_tools/nebula/husky.yaml
   expected: "lidar_top,lidar_front,lidar_rear"   # and locus-simulate --robot husky)
   health_timeout: 1.0

@@ -69,6 +69,19 @@ std::string timingLine(const locus::ScanStats& s)
     return buf;
 }
 
+/// MRPT 2.5.8 workaround (the one place): tearing down a CDisplayWindow3D and MRPT's wxWidgets
+/// thread at the end of the process sometimes aborts with "free(): invalid pointer" (exit code
+/// 134) after all the work was done — seen once in ~40 runs of the paused-step test here and in a
+/// CI run; never before the window closes. The viewer has nothing left to save at that point (the
+/// ready file is closed, stdout is flushed), so it ends the process without running the window's
+/// and the libraries' destructors; the X connection is closed by the kernel.
+[[noreturn]] void exitWithoutTeardown()
+{
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(0);
+}
+
 int run(int argc, char** argv)
 {
     TCLAP::CmdLine cmd("locus-viewer: live 3D view of the LOCUS odometry over a rawlog", ' ',
@@ -257,7 +270,7 @@ int run(int argc, char** argv)
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    return 0;
+    exitWithoutTeardown();
 }
 }  // namespace
 

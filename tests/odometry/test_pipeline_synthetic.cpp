@@ -109,15 +109,15 @@ locus::PointCloud tunnelRings()
     return c;
 }
 
+/// priorSigma: the odometry prior's sigma per scan (m and rad; scans 0.1 s apart); 0 = no MAP
+/// prior at all (the prediction only seeds).
 double runTunnel(bool degeneracyHandling, double priorSigma = 0.0)
 {
     auto p = locus::OdometryParams::defaults();
     p.degeneracy.enabled = degeneracyHandling;
-    for (auto* st : {&p.scanToScan, &p.scanToMap})
-    {
-        st->priorSigmaTranslation = priorSigma;
-        st->priorSigmaRotation = priorSigma;
-    }
+    p.priors.motionPrior = priorSigma > 0;
+    p.priors.odometrySigmaTranslation = priorSigma / 0.1;
+    p.priors.odometrySigmaRotation = priorSigma / 0.1;
     p.recovery.enabled = false;
     locus::LidarOdometry odom(p);
     const locus::PointCloud scan = tunnelRings();

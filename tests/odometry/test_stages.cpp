@@ -4,6 +4,7 @@
 #include <locus/odometry/KeyframeMap.h>
 #include <locus/odometry/MotionPrior.h>
 #include <locus/odometry/ScanMatcher.h>
+#include <locus/odometry/SensorPriors.h>
 #include <locus/preprocess/NormalEstimator.h>
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
@@ -122,6 +123,61 @@ TEST(MotionPrior, GravityPriorOnlyOnceAnchoredAndWithAnOrientation)
     locus::MotionPrior off(locus::SensorPriorParams{}, "constant_velocity");
     off.anchorGravity(0.0, Eigen::Isometry3d::Identity());
     EXPECT_FALSE(off.gravityPrior(0.0).has_value());
+}
+
+TEST(MotionPrior, SigmasFollowTheSourceAndTheModelsOwnDeviations)
+{
+    locus::SensorPriorParams sp;  // odometry 0.1 m/s, 0.05 rad/s; IMU 0.02 rad/s; a = w = 0.5
+    locus::MotionPrior prior(sp, "constant_velocity");
+    EXPECT_FALSE(prior.predict(0.0, 0.1).hasSigma());  // nothing known: the prediction seeds only
+
+    // Constant velocity after one step: sigma = dt^2 * floor (no deviation recorded yet).
+    prior.recordMotion(pose(0.1, 0, 0), 0.1);
+    auto p = prior.predict(0.1, 0.3);
+    EXPECT_EQ(p.source, locus::PriorSource::ConstantVelocity);
+    EXPECT_NEAR(p.sigmaTranslation, 0.04 * 0.5, 1e-12);
+    EXPECT_NEAR(p.sigmaRotation, 0.04 * 0.5, 1e-12);
+    // A step 3 cm longer than predicted is a deviation of 0.03 / 0.1^2 = 3 m/s^2 (its rotation
+    // matched): sigma = dt^2 sqrt(0.5^2 + 3^2).
+    prior.recordMotion(pose(0.13, 0, 0), 0.1);
+    p = prior.predict(0.3, 0.4);
+    EXPECT_NEAR(p.sigmaTranslation, 0.01 * std::sqrt(0.25 + 9.0), 1e-9);
+    EXPECT_NEAR(p.sigmaRotation, 0.01 * 0.5, 1e-12);
+    // ... averaged over the window with later exact steps: the mean of 9 and 0 (squares).
+    prior.recordMotion(pose(0.13, 0, 0), 0.1);
+    p = prior.predict(0.4, 0.5);
+    EXPECT_NEAR(p.sigmaTranslation, 0.01 * std::sqrt(0.25 + 4.5), 1e-9);
+
+    // Odometry: sigma per second of prediction.
+    for (int k = 0; k <= 60; k++) prior.add(odometryAt(pose(0.01 * k, 0, 0)), 0.01 * k);
+    p = prior.predict(0.2, 0.4);
+    EXPECT_EQ(p.source, locus::PriorSource::Odometry);
+    EXPECT_NEAR(p.sigmaTranslation, 0.1 * 0.2, 1e-12);
+    EXPECT_NEAR(p.sigmaRotation, 0.05 * 0.2, 1e-12);
+
+    // Off: no sigma from any source.
+    sp.motionPrior = false;
+    locus::MotionPrior off(sp, "constant_velocity");
+    off.recordMotion(pose(0.1, 0, 0), 0.1);
+    EXPECT_FALSE(off.predict(0.1, 0.2).hasSigma());
+}
+
+TEST(SensorPriors, ExtrapolationNeedsABaselineAsLongAsTheHorizon)
+{
+    // 1 m/s along x at 10 Hz, then a second message 0.19 ms after the last one, 1 cm off in y.
+    locus::SensorPriors s;
+    for (int k = 0; k <= 5; k++) s.addOdometry(0.1 * k, pose(0.1 * k, 0, 0));
+    s.addOdometry(0.5, pose(7, 7, 0));  // duplicated stamp: ignored
+    s.addOdometry(0.50019, pose(0.50019, 0.01, 0));
+    // 33 ms past the newest sample: extrapolated from the sample 0.1 s before, not over the
+    // 0.19 ms pair (which would put y at 0.01 * (0.033 + 0.00019) / 0.00019 = 1.75 m).
+    Eigen::Isometry3d d;
+    ASSERT_TRUE(s.odometryDelta(0.4, 0.53319, d));
+    // from (0.4, 0) over [0.4, 0.50019] to 0.53319: x = 0.4 + 0.10019 * (0.13319 / 0.10019)
+    EXPECT_NEAR(d.translation().x(), 0.13319, 1e-9);
+    EXPECT_NEAR(d.translation().y(), 0.01 * 0.13319 / 0.10019, 1e-9);
+    // Beyond max_extrapolation (0.05 s): no answer.
+    EXPECT_FALSE(s.odometryDelta(0.4, 0.56, d));
 }
 
 TEST(KeyframeMap, InsertsOnlyKeyframesThatAreAllowed)

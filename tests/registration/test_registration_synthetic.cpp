@@ -363,3 +363,63 @@ TEST(Registration, BoundedCorrespondenceSearchGivesTheExactNearestNeighbours)
     EXPECT_GT(double(tree.bounded), 0.5 * double(tree.queries))
         << tree.bounded << " of " << tree.queries;
 }
+
+TEST(Registration, PriorInnovationIsTheMahalanobisDistanceOfTheLidarOnlyStep)
+{
+    // Lidar information equal to the prior's in every direction (prior-whitened eigenvalues 1):
+    // the MAP pose is halfway, the lidar alone would be twice as far from the prior, and the
+    // innovation variance is prior + lidar (s2 = 1: the Hessian taken as calibrated).
+    locus::RegistrationResult r;
+    r.valid = true;
+    r.residualVariance = 1.0;
+    const double st = 0.1, sr = 0.05;
+    Eigen::Matrix<double, 6, 1> h;
+    h << 1 / (st * st), 1 / (st * st), 1 / (st * st), 1 / (sr * sr), 1 / (sr * sr), 1 / (sr * sr);
+    r.hessian = h.asDiagonal();
+    r.T.translation() = Eigen::Vector3d(0.05, 0, 0);  // MAP offset 0.5 sigma -> lidar 1 sigma
+    const locus::PosePrior prior{Eigen::Isometry3d::Identity(), st, sr};
+    auto in = locus::priorInnovation(r, prior);
+    EXPECT_EQ(in.dof, 6);
+    // lidar-only offset 0.1 m, variance 0.01 + 0.01: d2 = 0.01 / 0.02
+    EXPECT_NEAR(in.d2, 0.5, 1e-12);
+    EXPECT_TRUE(in.consistent);
+    // 2.5 m of MAP offset is 25 sigma of the prior: inconsistent.
+    r.T.translation() = Eigen::Vector3d(0, 0, 2.5);
+    in = locus::priorInnovation(r, prior);
+    EXPECT_NEAR(in.d2, 4.0 * 625.0 / 2.0, 1e-9);
+    EXPECT_FALSE(in.consistent);
+    // Directions the lidar does not constrain (information below the prior's) are not tested:
+    // there the MAP pose is the prior's and an offset says nothing.
+    r.hessian(2, 2) = 0.5 / (st * st);
+    in = locus::priorInnovation(r, prior);
+    EXPECT_EQ(in.dof, 5);
+    EXPECT_NEAR(in.d2, 0.0, 1e-12);
+    // No prior sigma: nothing to test.
+    in = locus::priorInnovation(r, locus::PosePrior{});
+    EXPECT_EQ(in.dof, 0);
+    EXPECT_TRUE(in.consistent);
+}
+
+TEST(Registration, ScoreOfAPoseWithoutOptimising)
+{
+    Scene s;  // exact normals
+    const locus::PointCloud& target = s.target;
+    locus::CloudTarget t(target);
+    Registration reg(1);
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 0.5;
+    // The target against itself: every tested point matches itself, cost 0; stride 4 tests n/4.
+    const auto same = reg.score(target, t, Eigen::Isometry3d::Identity(), p, 4);
+    EXPECT_EQ(same.tested, (target.size() + 3) / 4);
+    EXPECT_EQ(same.matched, same.tested);
+    EXPECT_NEAR(same.cost, 0.0, 1e-9);
+    // The source at its true pose scores better than 20 cm off, and 1 km off matches nothing.
+    Eigen::Isometry3d off = s.T;
+    off.translation().x() += 0.2;
+    const double good = reg.score(s.source, t, s.T, p, 1).cost;
+    EXPECT_LT(good, reg.score(s.source, t, off, p, 1).cost);
+    off.translation().x() += 1000;
+    const auto far = reg.score(s.source, t, off, p, 1);
+    EXPECT_EQ(far.matched, 0u);
+    EXPECT_DOUBLE_EQ(far.cost, 1.0);
+}

@@ -100,7 +100,7 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
               "scan,ms_scan_to_map,ms_map_update,s2s_iterations,s2m_iterations,s2s_cost,s2m_cost,"
               "s2m_inlier_ratio,condition_number,prior,keyframe,recovered,hypotheses,s2s_rejected,"
               "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed,degenerate_directions,"
-              "cpu_ms");
+              "cpu_ms,prior_rejected,innovation_d2,innovation_dof,sd_translation,sd_rotation");
     locus::ScanStats s;
     s.index = 12;
     s.stamp = 1630577759.0689471;
@@ -128,10 +128,15 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
     s.deskewed = true;
     s.degenerateDirections = 1;
     s.cpuMs = 17.00049;
-    EXPECT_EQ(
-        locus::statsCsvRow(s),
-        "12,1630577759.068947,18382,3226,0.4770,18.854,7.853,6.785,3.947,0.001,3,4,0.616341,"
-        "4.67101e-05,0.9526,4.879,constant_velocity,0,1,3,0,1,0,a  b  c ,4359,2,1,1,17.000\n");
+    s.priorRejected = true;
+    s.innovationD2 = 31.25678;
+    s.innovationDof = 5;
+    s.sdTranslation = 0.0123456;
+    s.sdRotation = 0.00098765;
+    EXPECT_EQ(locus::statsCsvRow(s),
+              "12,1630577759.068947,18382,3226,0.4770,18.854,7.853,6.785,3.947,0.001,3,4,0.616341,"
+              "4.67101e-05,0.9526,4.879,constant_velocity,0,1,3,0,1,0,a  b  c ,4359,2,1,1,17.000,1,"
+              "31.26,5,0.01235,0.0009877\n");
 }
 
 TEST(VizStatsCsv, WrittenRowsReadBackEqual)
@@ -171,6 +176,11 @@ TEST(VizStatsCsv, WrittenRowsReadBackEqual)
         s.skipped = i == 1;
         s.skipReason = i == 1 ? "too few points (3)" : "";
         s.mapPoints = 50000 + 7 * i;
+        s.priorRejected = i == 1;
+        s.innovationD2 = 2.5 * k;
+        s.innovationDof = int(i) + 3;
+        s.sdTranslation = 0.03125 * k;
+        s.sdRotation = 0.001 * double(1 << i);  // exact in "%.4g" and binary
     }
     const std::string path = locus::test::scratchDir("viz_csv_roundtrip") + "/s.csv";
     {
@@ -208,6 +218,11 @@ TEST(VizStatsCsv, WrittenRowsReadBackEqual)
         EXPECT_EQ(a.hypotheses, b.hypotheses);
         EXPECT_EQ(a.s2sRejected, b.s2sRejected);
         EXPECT_EQ(a.s2mRejected, b.s2mRejected);
+        EXPECT_EQ(a.priorRejected, b.priorRejected);
+        EXPECT_EQ(a.innovationD2, b.innovationD2);
+        EXPECT_EQ(a.innovationDof, b.innovationDof);
+        EXPECT_EQ(a.sdTranslation, b.sdTranslation);
+        EXPECT_EQ(a.sdRotation, b.sdRotation);
         EXPECT_EQ(a.skipped, b.skipped);
         EXPECT_EQ(a.skipReason, b.skipReason);
         EXPECT_EQ(a.mapPoints, b.mapPoints);

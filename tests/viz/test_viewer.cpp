@@ -136,7 +136,7 @@ TEST(VizViewer, PausedViewerStepsOneScanPerKeyS)
         ("timeout 60 xvfb-run -a sh -c '" + script + "' >" + dir + "/xvfb.log 2>&1").c_str());
     ASSERT_EQ(rc, 0) << slurp(dir + "/xvfb.log");
     EXPECT_FALSE(std::filesystem::exists(dir + "/early.txt")) << "ran while paused";
-    EXPECT_EQ(slurp(dir + "/rc.txt"), "0\n");
+    EXPECT_EQ(slurp(dir + "/rc.txt"), "0\n") << slurp(dir + "/out.txt");
     EXPECT_EQ(slurp(ready), "scans 2\n");
     EXPECT_NE(slurp(dir + "/out.txt").find("2 scans"), std::string::npos)
         << slurp(dir + "/out.txt");

@@ -1,6 +1,7 @@
 #include <locus/common/Timing.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <locus/odometry/PosePdf.h>
+#include <locus/preprocess/MotionCompensation.h>
 
 #include <cmath>
 #include <limits>
@@ -114,7 +115,7 @@ bool LidarOdometry::flush()
 bool LidarOdometry::processCycleLocked(const CallbackStart& start)
 {
     const double stamp = assembler_.cycleStamp();
-    if (havePrev_ && !(stamp > prevStamp_))
+    if (havePrev_ && !(stamp > prevScanStamp_))
     {
         ScanStats st;
         st.stamp = stamp;
@@ -131,7 +132,10 @@ bool LidarOdometry::processCycleLocked(const CallbackStart& start)
     // The scan becomes the scan-to-scan target of the next one (normals kept).
     matcher_.keepAsPrevious(scan_.cloud, source);
     havePrev_ = true;
-    prevStamp_ = stamp;
+    prevScanStamp_ = stamp;
+    prevStamp_ = stamp + scan_.referenceOffset;
+    T_ref_stamp_ =
+        MotionCompensation::constantTwist(scan_.sweep.v, scan_.sweep.w, -scan_.referenceOffset);
     processed_++;
     st.mapPoints = map_.size();
     st.msTotal = msSince(start.wall);
@@ -145,6 +149,7 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
 {
     ScanStats st = statsOf(scan);
     st.index = scanCounter_++;
+    const double refStamp = scan.stamp + scan.referenceOffset;
     st.msPreprocess = msSince(start.wall);
     if (!havePrev_)
     {
@@ -158,7 +163,7 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
     {
         // Step 6: the motion prior; 7: scan-to-scan GICP seeded with it; 8: scan-to-submap GICP
         // seeded with the scan-to-scan result; 9: keyframe decision and map insertion.
-        const MotionPrediction predicted = prior_.predict(prevStamp_, scan.stamp);
+        const MotionPrediction predicted = prior_.predict(prevStamp_, refStamp);
         st.prior = toString(predicted.source);
         const Eigen::Isometry3d prevPose = pose_;
         auto ts = Clock::now();
@@ -167,16 +172,17 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
         ts = Clock::now();
         const MapMatch m =
             matcher_.scanToMap(source, scan.leafSize, map_.target(), prevPose, prevPose * delta,
-                               predicted, prior_.gravityPrior(scan.stamp), st);
+                               predicted, prior_.predictConstantVelocity(prevStamp_, refStamp),
+                               prior_.gravityPrior(refStamp), st);
         if (params_.scanToMap.enabled) st.msScanToMap = msSince(ts);
         pose_ = m.pose;
         if (m.covariance) covariance_ = *m.covariance;
-        prior_.recordMotion(prevPose.inverse() * pose_, scan.stamp - prevStamp_);
+        prior_.recordMotion(prevPose.inverse() * pose_, refStamp - prevStamp_);
         const auto tm = Clock::now();
         st.keyframe = map_.update(scan.cloud, pose_, !m.rejected);
         st.msMapUpdate = msSince(tm);
     }
-    prior_.anchorGravity(scan.stamp, pose_);
+    prior_.anchorGravity(refStamp, pose_);
     return st;
 }
 
@@ -190,15 +196,15 @@ StampedPose LidarOdometry::currentPose() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
     StampedPose p;
-    p.t = prevStamp_;
-    p.T = pose_;
+    p.t = prevScanStamp_;
+    p.T = pose_ * T_ref_stamp_;
     return p;
 }
 
 mrpt::poses::CPose3DPDFGaussian LidarOdometry::currentPosePdf() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    return posePdfFromTangent(pose_, covariance_);
+    return posePdfFromTangent(pose_ * T_ref_stamp_, covariance_);
 }
 
 ScanStats LidarOdometry::lastStats() const

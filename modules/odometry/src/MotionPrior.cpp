@@ -1,9 +1,12 @@
+#include <locus/common/Statistics.h>
 #include <locus/common/Trajectory.h>
 #include <locus/odometry/MotionPrior.h>
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
+
+#include <cmath>
 
 namespace locus
 {
@@ -33,7 +36,8 @@ void addImu(const mrpt::obs::CObservationIMU& imu, double stamp, SensorPriors& s
 }  // namespace
 
 MotionPrior::MotionPrior(const SensorPriorParams& params, const std::string& motionModel)
-    : sensors_(params),
+    : params_(params),
+      sensors_(params),
       useVelocity_(motionModel == "constant_velocity"),
       gravitySigma_(params.gravitySigma)
 {
@@ -59,28 +63,66 @@ bool MotionPrior::add(const mrpt::obs::CObservation& obs, double stamp)
     return false;
 }
 
-MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
+MotionPrediction MotionPrior::predictConstantVelocity(double prevStamp, double stamp) const
 {
     MotionPrediction out;
-    const bool haveVelocity = useVelocity_ && velocity_.valid();
-    Eigen::Isometry3d cv = Eigen::Isometry3d::Identity();
-    if (haveVelocity) cv = velocity_.predict(stamp - prevStamp);
+    if (!(useVelocity_ && velocity_.valid())) return out;
+    const double dt = stamp - prevStamp;
+    out.delta = velocity_.predict(dt);
+    out.source = PriorSource::ConstantVelocity;
+    if (params_.motionPrior)
+    {
+        // a dt^2 with a from the floor and the model's recent deviations (RMS)
+        const double a2 = mean(accel2_), w2 = mean(angularAccel2_);
+        const double fa = params_.accelerationSigma, fw = params_.angularAccelerationSigma;
+        out.sigmaTranslation = dt * dt * std::sqrt(fa * fa + a2);
+        out.sigmaRotation = dt * dt * std::sqrt(fw * fw + w2);
+    }
+    return out;
+}
+
+MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
+{
+    const double dt = std::abs(stamp - prevStamp);
+    MotionPrediction out;
     if (sensors_.odometryDelta(prevStamp, stamp, out.delta))
     {
         out.source = PriorSource::Odometry;
+        if (params_.motionPrior)
+        {
+            out.sigmaTranslation = params_.odometrySigmaTranslation * dt;
+            out.sigmaRotation = params_.odometrySigmaRotation * dt;
+        }
         return out;
     }
+    const MotionPrediction cv = predictConstantVelocity(prevStamp, stamp);
     Eigen::Matrix3d R;
     if (sensors_.imuRotation(prevStamp, stamp, R))
     {
-        cv.linear() = R;
-        out.delta = cv;
+        out = cv;
+        out.delta.linear() = R;
         out.source = PriorSource::Imu;
+        // The translation keeps the model's sigma (none without a model: the IMU seeds only).
+        if (params_.motionPrior) out.sigmaRotation = params_.imuSigmaRotation * dt;
         return out;
     }
-    out.delta = cv;
-    out.source = haveVelocity ? PriorSource::ConstantVelocity : PriorSource::None;
-    return out;
+    return cv;
+}
+
+void MotionPrior::recordMotion(const Eigen::Isometry3d& delta, double dt)
+{
+    if (velocity_.valid() && dt > 0)
+    {
+        const Eigen::Isometry3d e = velocity_.predict(dt).inverse() * delta;
+        const double dt2 = dt * dt;
+        const double a = e.translation().norm() / dt2;
+        const double w = Eigen::AngleAxisd(e.linear()).angle() / dt2;
+        accel2_.push_back(a * a);
+        angularAccel2_.push_back(w * w);
+        while (int(accel2_.size()) > params_.deviationWindow) accel2_.pop_front();
+        while (int(angularAccel2_.size()) > params_.deviationWindow) angularAccel2_.pop_front();
+    }
+    velocity_.update(delta, dt);
 }
 
 std::optional<SweepMotion> MotionPrior::sweepMotion(double prevStamp, double stamp) const

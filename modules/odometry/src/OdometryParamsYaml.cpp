@@ -69,9 +69,6 @@ void readRegistration(YamlSection s, StageParams& st)
     st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);
     st.maxRotation = s.getDouble("max_rotation", st.maxRotation, 1e-3, M_PI);
     st.gateLeafFactor = s.getDouble("gate_leaf_factor", st.gateLeafFactor, 0.0, 10.0);
-    st.priorSigmaTranslation =
-        s.getDouble("prior_sigma_translation", st.priorSigmaTranslation, 0.0, 100.0);
-    st.priorSigmaRotation = s.getDouble("prior_sigma_rotation", st.priorSigmaRotation, 0.0, M_PI);
     s.finish();
 }
 
@@ -147,6 +144,16 @@ void readPriors(YamlSection s, SensorPriorParams& r)
     r.freshness = s.getDouble("freshness", r.freshness, 1e-3, 60.0);
     r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
     r.gravitySigma = s.getDouble("gravity_sigma", r.gravitySigma, 0.0, 1.0);
+    r.motionPrior = s.getBool("motion_prior", r.motionPrior);
+    r.odometrySigmaTranslation =
+        s.getDouble("odometry_sigma_translation", r.odometrySigmaTranslation, 1e-6, 100.0);
+    r.odometrySigmaRotation =
+        s.getDouble("odometry_sigma_rotation", r.odometrySigmaRotation, 1e-6, 100.0);
+    r.imuSigmaRotation = s.getDouble("imu_sigma_rotation", r.imuSigmaRotation, 1e-6, 100.0);
+    r.accelerationSigma = s.getDouble("acceleration_sigma", r.accelerationSigma, 1e-6, 1000.0);
+    r.angularAccelerationSigma =
+        s.getDouble("angular_acceleration_sigma", r.angularAccelerationSigma, 1e-6, 1000.0);
+    r.deviationWindow = s.getInt("deviation_window", r.deviationWindow, 1, 100000);
     s.finish();
 }
 
@@ -196,6 +203,7 @@ void readRecovery(YamlSection s, RecoveryParams& r)
     r.yawStepDeg = s.getDouble("yaw_step_deg", r.yawStepDeg, 0.0, 180.0);
     r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
     r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
+    r.scorePoints = s.getInt("score_points", r.scorePoints, 16, 1000000);
     s.finish();
 }
 }  // namespace

@@ -1,6 +1,7 @@
 #include <locus/common/Statistics.h>
 #include <locus/odometry/ScanMatcher.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -28,11 +29,17 @@ RegistrationParams gated(const StageParams& s, double leafSize)
     return r;
 }
 
-/// The stage's soft motion prior around `priorPose`, if the stage has prior sigmas.
-std::optional<PosePrior> motionPriorOf(const StageParams& s, const Eigen::Isometry3d& priorPose)
+/// The soft motion prior around `priorPose` with the prediction's sigmas, if it has them.
+std::optional<PosePrior> motionPriorOf(const MotionPrediction& p,
+                                       const Eigen::Isometry3d& priorPose)
 {
-    if (!(s.priorSigmaTranslation > 0 && s.priorSigmaRotation > 0)) return std::nullopt;
-    return PosePrior{priorPose, s.priorSigmaTranslation, s.priorSigmaRotation};
+    if (!p.hasSigma()) return std::nullopt;
+    return PosePrior{priorPose, p.sigmaTranslation, p.sigmaRotation};
+}
+
+bool isSensorPrior(PriorSource s)
+{
+    return s == PriorSource::Odometry || s == PriorSource::Imu;
 }
 
 Eigen::Isometry3d yawAbout(const Eigen::Isometry3d& T, double yaw)
@@ -67,8 +74,7 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
     const StageParams& s = params_.scanToScan;
     if (!s.enabled) return predicted.delta;
     RegistrationPriors priors;
-    if (predicted.source == PriorSource::Odometry)
-        priors.motion = motionPriorOf(s, predicted.delta);
+    priors.motion = motionPriorOf(predicted, predicted.delta);
     const RegistrationResult r =
         registration_.align(scan, previous_, predicted.delta, gated(s, leafSize), priors);
     st.s2sIterations = r.iterations;
@@ -81,7 +87,7 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
 MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
                                 const std::shared_ptr<const RegistrationTarget>& map,
                                 const Eigen::Isometry3d& prevPose, const Eigen::Isometry3d& guess,
-                                const MotionPrediction& predicted,
+                                const MotionPrediction& predicted, const MotionPrediction& fallback,
                                 const std::optional<GravityPrior>& gravity, ScanStats& st)
 {
     MapMatch out;
@@ -95,19 +101,40 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
                                               s.registration.covarianceEpsilon, params_.threads)
             : map;
     const MapCall call{scan, leafSize, *target, prevPose, prevPose * predicted.delta, gravity};
-    RegistrationResult r = alignToMap(call, guess, predicted.source == PriorSource::Odometry);
-    if (params_.recovery.enabled && looksWrong(r))
+    const std::optional<PosePrior> motion = motionPriorOf(predicted, call.priorPose);
+    RegistrationResult r = alignToMap(call, guess, motion);
+    bool ok = acceptable(call, r, motion, st);
+    // The lidar disagrees with the odometry/IMU prior: try the lidar's own motion model. If that
+    // is consistent, the sensor prior was wrong (jump, freeze, bias): it is rejected (counted).
+    MapCall cv = call;
+    cv.priorPose = prevPose * fallback.delta;
+    const MapCall* active = &call;
+    if (!ok && isSensorPrior(predicted.source) && fallback.source == PriorSource::ConstantVelocity)
     {
-        const double firstInliers = r.valid ? r.inlierRatio : 0.0;
-        recover(call, r, st);
-        if (r.valid && r.inlierRatio <= firstInliers) st.recovered = false;
+        const std::optional<PosePrior> cvMotion = motionPriorOf(fallback, cv.priorPose);
+        RegistrationResult rc = alignToMap(cv, cv.priorPose, cvMotion);
+        ScanStats stc = st;
+        if (acceptable(cv, rc, cvMotion, stc))
+        {
+            st = stc;
+            st.priorRejected = true;
+            out.pose = cv.priorPose;
+            active = &cv;
+            r = rc;
+            ok = true;
+        }
+    }
+    if (params_.recovery.enabled && (!ok || looksWrong(r)))
+    {
+        recover(*active, r, st);
+        ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s);
     }
     st.s2mIterations = r.iterations;
     st.s2mCost = r.finalCost;
     st.s2mInlierRatio = r.inlierRatio;
     st.conditionNumber =
         r.normalScatterEigenvalues(2) / std::max(r.normalScatterEigenvalues(0), 1e-12);
-    if (!r.valid || !plausibleStep(prevPose.inverse() * r.T, s))
+    if (!ok)
     {
         st.s2mRejected = out.rejected = true;
         return out;
@@ -115,10 +142,29 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
     out.pose = r.T;
     out.covariance = r.covariance;
     if (params_.degeneracy.enabled)
-        st.degenerateDirections = remapDegenerate(r, call.priorPose, out);
+        st.degenerateDirections = remapDegenerate(r, active->priorPose, out);
+    const Eigen::Matrix<double, 6, 6>& P = *out.covariance;
+    const Eigen::Matrix3d Pt = P.topLeftCorner<3, 3>(), Pr = P.bottomRightCorner<3, 3>();
+    st.sdTranslation = std::sqrt(
+        std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Pt, Eigen::EigenvaluesOnly)
+                          .eigenvalues()(2)));
+    st.sdRotation = std::sqrt(
+        std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Pr, Eigen::EigenvaluesOnly)
+                          .eigenvalues()(2)));
     recentInliers_.push_back(r.inlierRatio);
     if (recentInliers_.size() > 15) recentInliers_.pop_front();
     return out;
+}
+
+bool ScanMatcher::acceptable(const MapCall& call, const RegistrationResult& r,
+                             const std::optional<PosePrior>& motion, ScanStats& st) const
+{
+    if (!r.valid || !plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap)) return false;
+    if (!motion) return true;
+    const PriorInnovation in = priorInnovation(r, *motion);
+    st.innovationD2 = in.d2;
+    st.innovationDof = in.dof;
+    return in.consistent;
 }
 
 void ScanMatcher::keepAsPrevious(PointCloud& cloud, RegistrationSource& source)
@@ -129,10 +175,10 @@ void ScanMatcher::keepAsPrevious(PointCloud& cloud, RegistrationSource& source)
 }
 
 RegistrationResult ScanMatcher::alignToMap(const MapCall& call, const Eigen::Isometry3d& guess,
-                                           bool withMotionPrior)
+                                           const std::optional<PosePrior>& motion)
 {
     RegistrationPriors priors;
-    if (withMotionPrior) priors.motion = motionPriorOf(params_.scanToMap, call.priorPose);
+    priors.motion = motion;
     priors.gravity = call.gravity;
     return registration_.align(call.scan, call.target, guess,
                                gated(params_.scanToMap, call.leafSize), priors);
@@ -140,41 +186,62 @@ RegistrationResult ScanMatcher::alignToMap(const MapCall& call, const Eigen::Iso
 
 bool ScanMatcher::looksWrong(const RegistrationResult& r) const
 {
+    // Optional extra triggers on the inlier ratio (off by default: the innovation test decides).
     if (!r.valid) return true;
     const auto& rp = params_.recovery;
-    if (r.inlierRatio < rp.minInlierRatio) return true;
+    if (rp.minInlierRatio > 0 && r.inlierRatio < rp.minInlierRatio) return true;
     // against the upper median of the recent ratios (the nearest-rank 50th percentile)
-    return recentInliers_.size() >= 3 &&
+    return rp.relativeInlierDrop > 0 && recentInliers_.size() >= 3 &&
            r.inlierRatio < rp.relativeInlierDrop * percentile(recentInliers_, 0.5);
 }
 
 void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanStats& st)
 {
-    // Multi-hypothesis re-initialisation: yaw offsets around the prediction (fast turns at low
-    // scan rates put plain ICP 30-45 deg off), plus the identity motion. Each hypothesis is
-    // registered with the wider scan-to-scan gate, then refined scan-to-submap; the one with the
-    // most inliers wins.
+    // Re-initialisation with a bounded budget: yaw offsets around the prediction (fast turns at
+    // low scan rates put plain ICP 30-45 deg off) and the identity motion are scored, with the
+    // result in hand, by one nearest-neighbour pass over a subset of the scan (the wider
+    // scan-to-scan gate); only the best is registered (without the motion prior, which is in
+    // doubt) and replaces the result if it scores better.
     const auto& rp = params_.recovery;
     std::vector<Eigen::Isometry3d> guesses;
     const int steps = rp.yawStepDeg > 0 ? int(std::floor(rp.maxYawDeg / rp.yawStepDeg + 1e-9)) : 0;
+    guesses.push_back(call.priorPose);
     for (int k = 1; k <= steps; k++)
         for (int sgn : {1, -1})
             guesses.push_back(yawAbout(call.priorPose, sgn * k * rp.yawStepDeg * M_PI / 180));
     if (rp.tryIdentity) guesses.push_back(call.prevPose);
-    RegistrationParams wide = params_.scanToMap.registration;
+    RegistrationParams wide = gated(params_.scanToMap, call.leafSize);
     wide.maxCorrespondenceDistance = std::max(
         wide.maxCorrespondenceDistance, params_.scanToScan.registration.maxCorrespondenceDistance);
+    const std::size_t n = call.scan.cloud().size();
+    const std::size_t stride = std::max<std::size_t>(1, n / std::size_t(rp.scorePoints));
+    // The hypotheses compete among themselves (unrefined, they would lose to any refined result,
+    // right or wrong); the winner is registered and then competes with the result in hand.
+    double bestCost = 2.0;
+    const Eigen::Isometry3d* pick = nullptr;
     for (const auto& g : guesses)
     {
         st.hypotheses++;
-        const RegistrationResult coarse = registration_.align(call.scan, call.target, g, wide);
-        if (!coarse.valid) continue;
-        const RegistrationResult fine = alignToMap(call, coarse.T, false);
-        if (fine.valid && (!best.valid || fine.inlierRatio > best.inlierRatio))
+        const double c = registration_.score(call.scan, call.target, g, wide, stride).cost;
+        if (c < bestCost)
         {
-            best = fine;
-            st.recovered = true;
+            bestCost = c;
+            pick = &g;
         }
+    }
+    if (!pick) return;
+    const auto usable = [&](const RegistrationResult& r)
+    { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap); };
+    const double current =
+        usable(best) ? registration_.score(call.scan, call.target, best.T, wide, stride).cost : 2.0;
+    RegistrationResult fine = registration_.align(call.scan, call.target, *pick, wide);
+    if (fine.valid) fine = alignToMap(call, fine.T, std::nullopt);
+    if (!usable(fine)) return;
+    const double fineCost = registration_.score(call.scan, call.target, fine.T, wide, stride).cost;
+    if (fineCost < current)
+    {
+        best = fine;
+        st.recovered = true;
     }
 }
 

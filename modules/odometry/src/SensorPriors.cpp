@@ -47,13 +47,16 @@ bool SensorPriors::odometryAt(double t, Eigen::Isometry3d& T) const
     if (odom_.size() < 2 || t < odom_.front().t) return false;
     if (t > odom_.back().t)
     {
-        // short extrapolation at constant velocity from the last two samples
-        if (t - odom_.back().t > p_.maxExtrapolation) return false;
-        const auto& a = odom_[odom_.size() - 2];
+        // Short extrapolation at constant velocity, over a baseline no shorter than the horizon.
         const auto& b = odom_.back();
-        const double s = (t - a.t) / (b.t - a.t);
+        const double horizon = t - b.t;
+        if (horizon > p_.maxExtrapolation) return false;
+        std::size_t k = odom_.size() - 1;
+        while (k > 0 && b.t - odom_[k - 1].t < horizon) k--;
+        if (k == 0) return false;
+        const auto& a = odom_[k - 1];
+        const double s = (t - a.t) / (b.t - a.t);  // >= 1
         const Eigen::Isometry3d d = a.T.inverse() * b.T;
-        // scale the last step: s >= 1
         const Eigen::AngleAxisd aa(d.linear());
         Eigen::Isometry3d ds = Eigen::Isometry3d::Identity();
         ds.linear() = Eigen::AngleAxisd(aa.angle() * s, aa.axis()).toRotationMatrix();

@@ -1,6 +1,7 @@
 #include <locus/preprocess/ScanAssembler.h>
 #include <mrpt/obs/CObservation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -73,12 +74,20 @@ bool ScanAssembler::flush()
 
 void ScanAssembler::finish(const std::optional<SweepMotion>& sweep, Scan& out)
 {
-    // Motion-distortion correction: each point back to the body frame at the scan stamp.
+    // Motion-distortion correction: each point to the body frame at the middle of the sweep.
     bool deskewed = false;
-    if (params_.deskew.enabled && merged_.body.hasTime() && sweep)
-        deskewed =
-            deskew_.apply(merged_.body, [&](double t)
-                          { return MotionCompensation::constantTwist(sweep->v, sweep->w, t); });
+    double ref = 0;
+    if (params_.deskew.enabled && merged_.body.hasTime() && sweep && !merged_.body.empty())
+    {
+        const auto [lo, hi] =
+            std::minmax_element(merged_.body.time.begin(), merged_.body.time.end());
+        ref = 0.5 * (double(*lo) + double(*hi));
+        deskewed = deskew_.apply(
+            merged_.body, [&](double t)
+            { return MotionCompensation::constantTwist(sweep->v, sweep->w, t - ref); });
+    }
+    out.referenceOffset = deskewed ? ref : 0.0;
+    out.sweep = deskewed ? *sweep : SweepMotion{};
     processor_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud);
     out.stamp = merged_.stamp;
     out.rawPoints = cycleRawPoints_;

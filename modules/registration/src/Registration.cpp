@@ -499,6 +499,7 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
     const double dof = (p.residual == ResidualType::PointToPlane ? 1.0 : 3.0) * m - 6.0;
     const double sigma2 = dof > 0 ? sumE2 / dof : 1.0;
+    res.residualVariance = sigma2;
     // With the motion prior the estimate is the maximum a posteriori of lidar information H (the
     // GICP model taken as calibrated, as in the optimisation) plus the prior's information (to
     // first order its Jacobian in the tangent [rho, phi] is diag(I / sigma_t, R_p^T / sigma_r)).
@@ -514,6 +515,69 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         Hpost.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity() / (sr * sr);
     }
     res.covariance = Hpost.completeOrthogonalDecomposition().pseudoInverse();
+}
+
+PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& prior)
+{
+    PriorInnovation out;
+    const double st = prior.sigmaTranslation, sr = prior.sigmaRotation;
+    if (!(st > 0 && sr > 0) || !r.valid) return out;
+    // Offset of the MAP pose from the prior in the registration tangent (t + rho, Exp(phi) R),
+    // whitened by the prior sigmas.
+    Eigen::Matrix<double, 6, 1> z;
+    z.head<3>() = (r.T.translation() - prior.pose.translation()) / st;
+    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
+    z.tail<3>() = aa.angle() * aa.axis() / sr;
+    Eigen::Matrix<double, 6, 1> w;
+    w << st, st, st, sr, sr, sr;
+    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.hessian * w.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+    const double s2 = r.residualVariance;
+    for (int i = 0; i < 6; i++)
+    {
+        const double g = es.eigenvalues()(i);
+        if (!(g >= 1.0)) continue;
+        const double zi = es.eigenvectors().col(i).dot(z);
+        const double k = 1.0 + 1.0 / g;
+        out.d2 += k * k * zi * zi / (1.0 + s2 / g);
+        out.dof++;
+    }
+    // chi-square 99.9 % quantiles, 1..6 degrees of freedom
+    static constexpr double kChi2[7] = {0, 10.828, 13.816, 16.266, 18.467, 20.515, 22.458};
+    out.consistent = out.d2 <= kChi2[out.dof];
+    return out;
+}
+
+AlignmentScore Registration::score(const RegistrationSource& source,
+                                   const RegistrationTarget& target, const Eigen::Isometry3d& T,
+                                   const RegistrationParams& p, std::size_t stride) const
+{
+    AlignmentScore out;
+    const PointCloud& cloud = source.cloud();
+    if (cloud.empty() || target.size() == 0) return out;
+    stride = std::max<std::size_t>(1, stride);
+    const double gate2 = p.maxCorrespondenceDistance * p.maxCorrespondenceDistance;
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    double sum = 0;
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+    {
+        out.tested++;
+        const Eigen::Vector3d q = R * cloud.pointd(i) + t;
+        const float qf[3] = {float(q.x()), float(q.y()), float(q.z())};
+        std::uint32_t idx;
+        float d2;
+        if (!target.nearest(qf, float(gate2), idx, d2))
+        {
+            sum += 1.0;
+            continue;
+        }
+        out.matched++;
+        const double dn = target.normal(idx).dot(target.point(idx) - q);
+        sum += std::min(dn * dn, gate2) / gate2;
+    }
+    out.cost = sum / double(out.tested);
+    return out;
 }
 
 Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>()) {}

@@ -58,6 +58,11 @@ const Column kColumns[] = {
     {"deskewed", false, &ScanStats::deskewed},
     {"degenerate_directions", false, &ScanStats::degenerateDirections},
     {"cpu_ms", false, &ScanStats::cpuMs, "%.3f"},
+    {"prior_rejected", false, &ScanStats::priorRejected},
+    {"innovation_d2", false, &ScanStats::innovationD2, "%.4g"},
+    {"innovation_dof", false, &ScanStats::innovationDof},
+    {"sd_translation", false, &ScanStats::sdTranslation, "%.4g"},
+    {"sd_rotation", false, &ScanStats::sdRotation, "%.4g"},
 };
 
 template <class T>

@@ -48,6 +48,8 @@ class LidarOdometry
     /// Health events of the lidars (drop-outs and recoveries) so far.
     std::vector<LidarHealthEvent> lidarEvents() const;
 
+    /// The body pose at the last scan's stamp (de-skewed scans are registered at the middle of
+    /// their sweep and brought back to the stamp along the sweep motion).
     StampedPose currentPose() const;
     /// Current pose with the covariance of the last scan-to-submap registration (MRPT order:
     /// x y z yaw pitch roll).
@@ -58,7 +60,8 @@ class LidarOdometry
 
     LocalMap& localMap() { return map_.map(); }
     const OdometryParams& params() const { return params_; }
-    /// The last registered scan in the body frame (with normals).
+    /// The last registered scan in the body frame (with normals), at the middle of its sweep when
+    /// it was de-skewed (Scan::referenceOffset).
     PointCloud lastScan() const;
 
    private:
@@ -84,8 +87,13 @@ class LidarOdometry
 
     Scan scan_;  // buffers reused across scans
     bool havePrev_ = false;
+    double prevScanStamp_ = 0;  ///< the last scan's stamp
+    /// The last scan's reference time (stamp + Scan::referenceOffset) and the body pose then: the
+    /// odometry's state (predictions, constant velocity, the map) lives at the reference times.
     double prevStamp_ = 0;
     Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
+    /// The body at the last scan's stamp relative to the body at its reference time.
+    Eigen::Isometry3d T_ref_stamp_ = Eigen::Isometry3d::Identity();
     Eigen::Matrix<double, 6, 6> covariance_ = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6;
     ScanStats stats_;
     std::size_t scanCounter_ = 0, processed_ = 0, skipped_ = 0;

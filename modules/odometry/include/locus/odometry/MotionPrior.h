@@ -5,6 +5,7 @@
 #include <locus/registration/Registration.h>
 
 #include <Eigen/Geometry>
+#include <deque>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,10 @@ struct MotionPrediction
 {
     Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
     PriorSource source = PriorSource::None;
+    /// 1-sigma of delta (isotropic, m and rad); 0 = unknown (the prediction only seeds).
+    double sigmaTranslation = 0;
+    double sigmaRotation = 0;
+    bool hasSigma() const { return sigmaTranslation > 0 && sigmaRotation > 0; }
 };
 
 /// The motion prior of the pipeline (LOCUS 2.0 step 6): decodes the IMU and odometry
@@ -37,12 +42,17 @@ class MotionPrior
     /// `stamp` (s). Returns false for any other observation type.
     bool add(const mrpt::obs::CObservation& obs, double stamp);
 
+    /// The prediction from the best source, with its sigmas (SensorPriorParams).
     MotionPrediction predict(double prevStamp, double stamp) const;
+    /// The constant-velocity prediction alone (source None before the first recorded motion): the
+    /// fallback when a sensor prior is rejected.
+    MotionPrediction predictConstantVelocity(double prevStamp, double stamp) const;
     /// The constant twist over the sweep that ends at `stamp` for de-skewing: the predicted motion
     /// per second, with the IMU's angular rate when it is fresh. nullopt without a prediction.
     std::optional<SweepMotion> sweepMotion(double prevStamp, double stamp) const;
-    /// Records the estimated motion of the last step (the constant-velocity model).
-    void recordMotion(const Eigen::Isometry3d& delta, double dt) { velocity_.update(delta, dt); }
+    /// Records the estimated motion of the last step (the constant-velocity model) and how far it
+    /// was from what the model predicted (its sigma).
+    void recordMotion(const Eigen::Isometry3d& delta, double dt);
     /// The scan-to-submap gravity prior at `stamp` (priors.gravity_sigma > 0): the IMU's "up" in
     /// the body frame against the same "up" in the odometry world frame, anchored at the first
     /// scan with an IMU orientation. nullopt when off, not anchored yet or the IMU is not fresh.
@@ -51,8 +61,11 @@ class MotionPrior
     void anchorGravity(double stamp, const Eigen::Isometry3d& T_world_body);
 
    private:
+    SensorPriorParams params_;
     SensorPriors sensors_;
     ConstantVelocityModel velocity_;
+    /// Recent constant-velocity deviations over dt^2 (m/s^2, rad/s^2), squared.
+    std::deque<double> accel2_, angularAccel2_;
     bool useVelocity_;
     double gravitySigma_;
     std::optional<Eigen::Vector3d> upWorld_;  ///< the IMU's "up" in the odometry world frame

@@ -22,11 +22,6 @@ struct StageParams
     /// points are voxel centroids, so nearest neighbours of a perfectly aligned scan sit up to
     /// about one leaf apart at coarse leaves (0 disables).
     double gateLeafFactor = 0.0;
-    /// Soft motion prior from wheel/visual/kinematic odometry (RegistrationParams::hasPrior):
-    /// sigmas of the odometry-predicted pose per scan; 0 = off (the prior only seeds the stage).
-    /// Applied only when the scan's prior source is odometry.
-    double priorSigmaTranslation = 0.0;  ///< m
-    double priorSigmaRotation = 0.0;     ///< rad
 };
 
 struct KeyframeParams
@@ -35,14 +30,18 @@ struct KeyframeParams
     double rotation = 0.3;     ///< rad since the last keyframe
 };
 
-/// Detection of a registration that landed in a wrong minimum, and the multi-hypothesis recovery.
+/// Recovery of a scan-to-submap result that failed, was over the step thresholds or failed the
+/// innovation test against its prior: hypotheses scored cheaply, the best one registered.
 struct RecoveryParams
 {
     bool enabled = true;
-    /// A scan-to-submap result with an inlier ratio below this is suspicious.
+    /// Extra triggers (0 = off) beside the innovation test, which a wrong minimum within a loose
+    /// prior passes (BALM at 2 Hz): an inlier ratio below this ...
     double minInlierRatio = 0.6;
-    /// ... or one whose inlier ratio dropped below this fraction of the running median.
+    /// ... or below this fraction of the running median of the accepted ones.
     double relativeInlierDrop = 0.75;
+    /// Scan points (a stride subset) each hypothesis is scored with.
+    int scorePoints = 256;
     /// Yaw hypotheses around the prediction: +-step, +-2 step, ... up to maxYaw (deg).
     double yawStepDeg = 15.0;
     double maxYawDeg = 60.0;

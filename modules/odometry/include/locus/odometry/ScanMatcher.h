@@ -25,25 +25,30 @@ struct MapMatch
 };
 
 /// The registration stages of LOCUS 2.0 (steps 7-8): scan-to-scan GICP against the previous scan,
-/// then scan-to-submap GICP against the local map, each gated and checked against its step
-/// thresholds; a scan-to-submap result that looks like a wrong minimum is re-initialised from
-/// several yaw hypotheses, and translation directions the matched normals do not observe keep the
-/// prior's motion (solution remapping, Zhang, Kaess & Singh, ICRA 2016). Each stage fills its
-/// columns of the scan's ScanStats.
+/// then scan-to-submap GICP against the local map, each a maximum a posteriori estimate with the
+/// predicted motion as a soft Gaussian prior (its sigmas from MotionPrediction), so directions the
+/// geometry does not constrain (a tunnel axis) follow the prediction and the others the lidar.
+/// The scan-to-submap result is validated against its prior (innovation test, priorInnovation):
+/// an inconsistent odometry/IMU prior is replaced by the constant-velocity prediction (counted in
+/// ScanStats::priorRejected); an inconsistent or failed result starts a recovery with a bounded
+/// budget (yaw hypotheses scored by one association pass on a subset, only the best registered).
+/// Optionally, translation directions the matched normals do not observe keep the prior's motion
+/// (solution remapping, Zhang, Kaess & Singh, ICRA 2016). Each stage fills its ScanStats columns.
 class ScanMatcher
 {
    public:
     explicit ScanMatcher(const OdometryParams& params);
 
-    /// Step 7: T_prev_cur, seeded with the prediction; the prediction if the stage is off or
-    /// rejected. Soft motion prior when the prediction comes from odometry (prior sigmas > 0).
+    /// Step 7: T_prev_cur, seeded with the prediction and with it as prior; the prediction if the
+    /// stage is off or rejected.
     Eigen::Isometry3d scanToScan(const RegistrationSource& scan, double leafSize,
                                  const MotionPrediction& predicted, ScanStats& st);
-    /// Step 8: T_world_body from `guess` against the map target.
+    /// Step 8: T_world_body from `guess` against the map target, `predicted` its prior and
+    /// `fallback` (the constant-velocity prediction) the prior that replaces a rejected sensor one.
     MapMatch scanToMap(const RegistrationSource& scan, double leafSize,
                        const std::shared_ptr<const RegistrationTarget>& map,
                        const Eigen::Isometry3d& prevPose, const Eigen::Isometry3d& guess,
-                       const MotionPrediction& predicted,
+                       const MotionPrediction& predicted, const MotionPrediction& fallback,
                        const std::optional<GravityPrior>& gravity, ScanStats& st);
     /// The scan (with its classic-GICP covariances, if computed) becomes the scan-to-scan target
     /// of the next one: `cloud` is swapped with the previous one's buffer (reused).
@@ -54,7 +59,10 @@ class ScanMatcher
    private:
     struct MapCall;  // one scan-to-submap registration's inputs
     RegistrationResult alignToMap(const MapCall& call, const Eigen::Isometry3d& guess,
-                                  bool withMotionPrior);
+                                  const std::optional<PosePrior>& motion);
+    /// Valid, within the step thresholds and consistent with the prior (fills the stats).
+    bool acceptable(const MapCall& call, const RegistrationResult& r,
+                    const std::optional<PosePrior>& motion, ScanStats& st) const;
     bool looksWrong(const RegistrationResult& r) const;
     void recover(const MapCall& call, RegistrationResult& best, ScanStats& st);
     int remapDegenerate(const RegistrationResult& r, const Eigen::Isometry3d& priorPose,

@@ -24,8 +24,18 @@ struct ScanStats
     double conditionNumber = 0;
     int degenerateDirections = 0;  ///< translation directions taken from the prior (tunnels)
     std::string prior = "none";    ///< prior source: odometry | imu | constant_velocity | none
-    std::size_t lidars = 0;        ///< lidars merged into this scan
-    bool deskewed = false;         ///< motion distortion corrected
+    /// The sensor prior (odometry/IMU) failed the innovation test against a lidar result that
+    /// constrains it, and the constant-velocity prediction replaced it for this scan.
+    bool priorRejected = false;
+    /// Innovation test of the scan-to-submap result against its motion prior: Mahalanobis
+    /// distance^2 and the directions tested (0: no prior or no direction the lidar constrains).
+    double innovationD2 = 0;
+    int innovationDof = 0;
+    /// Largest posterior standard deviation of the scan-to-submap pose (m, rad): where the lidar
+    /// is weak it is the prior's.
+    double sdTranslation = 0, sdRotation = 0;
+    std::size_t lidars = 0;  ///< lidars merged into this scan
+    bool deskewed = false;   ///< motion distortion corrected
     bool keyframe = false;
     bool recovered = false;  ///< the multi-hypothesis recovery replaced the first result
     int hypotheses = 0;      ///< registrations tried by the recovery

@@ -36,6 +36,23 @@ struct SensorPriorParams
     /// Scan-to-submap gravity prior from the IMU orientation's roll/pitch (rad; 0 = off): keeps
     /// roll and pitch referenced to gravity where the geometry leaves them weak.
     double gravitySigma = 0.0;
+
+    /// Registration as a maximum a posteriori estimate (issue 14): the predicted motion is a soft
+    /// Gaussian prior of both stages, with the sigmas below, whatever its source; weak directions
+    /// then follow the prediction and well-constrained ones the lidar, with no switch.
+    bool motionPrior = true;
+    /// Wheel/visual odometry: sigma of the predicted motion per second of prediction.
+    double odometrySigmaTranslation = 0.1;  ///< m/s
+    double odometrySigmaRotation = 0.05;    ///< rad/s
+    /// IMU rotation (orientation or integrated gyro): sigma per second of prediction.
+    double imuSigmaRotation = 0.02;  ///< rad/s
+    /// Constant velocity: a velocity change of a over a step dt moves the pose by about a dt^2, so
+    /// sigma = dt^2 sqrt(a_floor^2 + a_rms^2), a_rms being the RMS of the model's recent
+    /// deviations (registered vs predicted step, over dt^2): the floor below plus the data's own.
+    double accelerationSigma = 0.5;         ///< m/s^2 (floor)
+    double angularAccelerationSigma = 0.5;  ///< rad/s^2 (floor)
+    /// Steps of the constant-velocity deviation history (a_rms).
+    int deviationWindow = 20;
 };
 
 /// Buffers odometry and IMU messages and answers relative-motion queries between two scan stamps,
@@ -53,7 +70,9 @@ class SensorPriors
                 const Eigen::Quaterniond* orientationBody);
 
     /// T_prev_cur from odometry between t0 and t1; false if either stamp cannot be looked up or the
-    /// source is stale at t1.
+    /// source is stale at t1. Past the newest sample it extrapolates (at most maxExtrapolation)
+    /// from two samples at least as far apart as the extrapolation horizon: two samples 0.19 ms
+    /// apart extrapolated 33 ms ahead would multiply their jitter by 170.
     bool odometryDelta(double t0, double t1, Eigen::Isometry3d& delta) const;
     /// Body rotation R_prev_cur from the IMU (orientation if present, else integrated gyro).
     bool imuRotation(double t0, double t1, Eigen::Matrix3d& R) const;

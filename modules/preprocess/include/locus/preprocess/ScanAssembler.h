@@ -50,6 +50,16 @@ struct Scan
     std::size_t lidars = 0;     ///< lidars merged into it
     bool deskewed = false;      ///< motion distortion corrected
     double leafSize = 0;        ///< m: the adaptive voxel leaf used
+    /// De-skewed scans are expressed in the body frame at stamp + referenceOffset, the middle of
+    /// the sweep's point times (0 when not de-skewed): there, an error of the de-skew velocity
+    /// displaces the points symmetrically and the registered pose not at all to first order, so
+    /// constant-velocity de-skewing from the odometry's own estimates cannot feed back (at the
+    /// sweep start the loop is marginally stable and oscillates: issue 14, as KISS-ICP's
+    /// de-skewing to the sweep middle, Vizzo et al. 2023, avoids).
+    double referenceOffset = 0;  ///< s
+    /// The sweep motion used for the de-skew (the body at the stamp is Exp(-referenceOffset xi)
+    /// from the reference).
+    SweepMotion sweep;
 };
 
 /// The front-end of the odometry (LOCUS 2.0 steps 1-5): MRPT lidar observation -> points in the

@@ -149,11 +149,43 @@ struct RegistrationResult
     bool converged = false;
     bool valid = false;  ///< false: too few correspondences (T is then the initial guess)
     std::size_t correspondences = 0;
-    double inlierRatio = 0;   ///< correspondences / source points
-    double finalCost = 0;     ///< mean squared whitened residual per correspondence
+    double inlierRatio = 0;  ///< correspondences / source points
+    double finalCost = 0;    ///< mean squared whitened residual per correspondence
+    /// Residual variance per residual dimension (sum r^T M r / (dims * m - 6)): the scale of the
+    /// GICP information as the data show it.
+    double residualVariance = 1;
     double meanDistance = 0;  ///< mean point distance of the correspondences (m)
     double elapsedMs = 0;
 };
+
+/// How well a pose explains a scan without optimising it: one association pass over every
+/// stride-th source point (a cheap hypothesis score).
+struct AlignmentScore
+{
+    std::size_t tested = 0, matched = 0;
+    /// Mean over the tested points of min(d^2, gate^2) / gate^2, d the point-to-plane distance of
+    /// a matched point (unmatched: 1). Lower is better, in [0, 1].
+    double cost = 1;
+};
+
+/// The innovation of a maximum a posteriori result against its motion prior (issue 14): is the
+/// registered pose consistent with the prediction, given both uncertainties?
+struct PriorInnovation
+{
+    /// Mahalanobis distance^2 of the lidar-only step against the prior, over the directions where
+    /// the lidar is at least as informative as the prior (elsewhere the test has no power).
+    double d2 = 0;
+    int dof = 0;             ///< directions tested (0..6)
+    bool consistent = true;  ///< d2 below the chi-square 99.9 % quantile for dof
+};
+
+/// With the MAP optimum x of lidar information H (unscaled, as optimised) and prior information
+/// P^-1 = diag(I/st^2, I/sr^2) around the prior x_p, the lidar alone would have reached
+/// x_l = x + H^-1 P^-1 (x - x_p) (the optimality condition of the sum of both quadratics). In the
+/// prior-whitened basis where H has eigenvalues g_i, the component i of the innovation x_l - x_p
+/// is (1 + 1/g_i) z_i (z = whitened x - x_p), with variance 1 + s2/g_i (prior plus lidar, s2 the
+/// residual variance): d2 = sum (1 + 1/g_i)^2 z_i^2 / (1 + s2/g_i) over g_i >= 1.
+PriorInnovation priorInnovation(const RegistrationResult& result, const PosePrior& prior);
 
 /// ICP-like registration (think mrpt::slam::CICP, but GICP on Ceres): aligns a source scan with
 /// normals to a target from an initial guess. Correspondences: nearest target point within the
@@ -171,6 +203,12 @@ class Registration
     RegistrationResult align(const RegistrationSource& source, const RegistrationTarget& target,
                              const Eigen::Isometry3d& guess, const RegistrationParams& params,
                              const RegistrationPriors& priors = {});
+
+    /// Scores pose T without optimising (one nearest-neighbour pass over every stride-th point,
+    /// gate params.maxCorrespondenceDistance).
+    AlignmentScore score(const RegistrationSource& source, const RegistrationTarget& target,
+                         const Eigen::Isometry3d& T, const RegistrationParams& params,
+                         std::size_t stride) const;
 
     int threads() const { return pool_.threads(); }
 
