@@ -54,8 +54,8 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   angular_acceleration_sigma: 0.5   # rad/s^2   a_rms from the model's last deviation_window steps
   deviation_window: 20
 
-degeneracy:             # tunnels: weak translation directions keep the prior's motion
-  enabled: true
+degeneracy:             # solution remapping (weak translation directions keep the prior's motion):
+  enabled: false        # off: the MAP motion prior does this smoothly (protocol: better without)
   condition_threshold: 10.0   # weak: lambda < lambda_max / this (real urban/indoor data: <= 5.3)
 
 deskew:                 # motion-distortion correction for clouds with per-point time
@@ -71,8 +71,8 @@ scan_to_scan:           # paper step 7
   transformation_epsilon: 1.0e-3
   covariance_epsilon: 1.0e-3
   robust_loss: none
-  max_translation: 1.0  # m: bigger steps are rejected (prior kept)
-  max_rotation: 1.0     # rad
+  max_speed: 10.0       # m/s: faster steps are rejected (prior kept; the original's 1 m/scan at 10 Hz)
+  max_angular_speed: 10.0  # rad/s
   gate_leaf_factor: 0.0 # gate = max(max_correspondence_distance, factor * leaf)
 
 scan_to_map:            # paper step 8
@@ -84,8 +84,8 @@ scan_to_map:            # paper step 8
   transformation_epsilon: 1.0e-4  # step in m/rad (the original's 1e-5 is PCL's squared change)
   covariance_epsilon: 1.0e-3
   robust_loss: none
-  max_translation: 1.0
-  max_rotation: 1.0
+  max_speed: 10.0
+  max_angular_speed: 10.0
   gate_leaf_factor: 1.0 # map points are voxel centroids: gate at least one leaf
 
 keyframes:              # paper step 9
@@ -108,7 +108,8 @@ recovery:               # a failed / implausible / inconsistent (innovation) res
   enabled: true
   min_inlier_ratio: 0.6       # extra trigger (0 = off): inlier ratio below this
   relative_inlier_drop: 0.75  # extra trigger (0 = off): below this fraction of the recent median
-  score_points: 256           # each hypothesis is scored by one association pass on this many points
+  score_points: 256           # each hypothesis is refined and scored on this many points of the scan
+  hypothesis_iterations: 3    # GICP iterations per hypothesis (on those points)
   yaw_step_deg: 15.0
   max_yaw_deg: 60.0
   try_identity: true

@@ -5,9 +5,9 @@ preprocess:
   max_range: 100.0
 scan_to_scan:
   max_correspondence_distance: 1.5
-  max_translation: 3.0
+  max_speed: 30.0
 scan_to_map:
-  max_translation: 3.0
+  max_speed: 30.0
 map:
   window_half_size: 80.0
   recenter_distance: 40.0

@@ -7,8 +7,8 @@ preprocess:
     n_desired: 3000
 scan_to_scan:
   max_correspondence_distance: 1.0
-  max_translation: 1.0
-  max_rotation: 1.0
+  max_speed: 10.0
+  max_angular_speed: 10.0
 scan_to_map:
   max_iterations: 20
 map:

@@ -214,6 +214,9 @@ TEST(BadPriors, BurstStampsAreNotExtrapolated)
             T.translation().y() += 0.01;
             s.emplace_back(t + 0.00019, T);
         });
+    // The burst never makes a bad prior (extrapolating over it did, on 19 scans, each then
+    // rejected by the innovation test).
+    EXPECT_EQ(r.rejected, 0u);
     // (scan 1 has no odometry before its predecessor's stamp: no odometry prior)
     for (std::size_t i = 2; i < r.stats.size(); i++) EXPECT_EQ(r.stats[i].prior, "odometry") << i;
     expectLidarKept(r, "burst-stamped odometry");

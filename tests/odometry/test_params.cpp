@@ -44,7 +44,7 @@ TEST(OdometryParams, DefaultsAreThePapers)
     EXPECT_DOUBLE_EQ(p.scanToScan.registration.maxCorrespondenceDistance, 1.0);
     EXPECT_DOUBLE_EQ(p.scanToScan.registration.transformationEpsilon, 1e-3);
     EXPECT_DOUBLE_EQ(p.scanToMap.registration.transformationEpsilon, 1e-4);  // see defaults()
-    EXPECT_DOUBLE_EQ(p.scanToScan.maxTranslation, 1.0);
+    EXPECT_DOUBLE_EQ(p.scanToScan.maxSpeed, 10.0);
     EXPECT_DOUBLE_EQ(p.keyframes.translation, 1.0);
     EXPECT_DOUBLE_EQ(p.keyframes.rotation, 0.3);
     EXPECT_DOUBLE_EQ(p.scanToMap.registration.covarianceEpsilon, 1e-3);

@@ -217,6 +217,7 @@ TEST(ScanMatcher, ScanToScanRecoversAKnownStepAndRejectsImplausibleOnes)
 
     locus::MotionPrediction predicted;
     predicted.source = locus::PriorSource::ConstantVelocity;
+    predicted.dt = 0.1;
     locus::ScanStats st;
     const Eigen::Isometry3d d = matcher.scanToScan(cur, 0.1, predicted, st);
     EXPECT_FALSE(st.s2sRejected);
@@ -224,7 +225,7 @@ TEST(ScanMatcher, ScanToScanRecoversAKnownStepAndRejectsImplausibleOnes)
     EXPECT_LT((d.translation() - step.translation()).norm(), 2e-3);
 
     // Over the step threshold: rejected, the prediction is kept.
-    p.scanToScan.maxTranslation = 0.1;
+    p.scanToScan.maxSpeed = 1.0;  // 0.1 m over the 0.1 s step
     locus::ScanMatcher strict(p);
     prev = room;
     locus::RegistrationSource again(prev);

@@ -106,7 +106,7 @@ TEST(ReliabilityParams, NegativeAndZeroSizesAreOutOfRange)
         {"scan_to_scan: {max_iterations: 0}\n", "scan_to_scan.max_iterations", "out of range"},
         {"scan_to_map: {max_correspondence_distance: -0.5}\n",
          "scan_to_map.max_correspondence_distance", "out of range"},
-        {"scan_to_map: {max_translation: 0}\n", "scan_to_map.max_translation", "out of range"},
+        {"scan_to_map: {max_speed: 0}\n", "scan_to_map.max_speed", "out of range"},
         {"map: {window_half_size: -50}\n", "map.window_half_size", "out of range"},
         {"map: {window_half_size: 0}\n", "map.window_half_size", "out of range"},
         {"map: {voxel_leaf: -0.1}\n", "map.voxel_leaf", "out of range"},

@@ -66,8 +66,9 @@ bool MotionPrior::add(const mrpt::obs::CObservation& obs, double stamp)
 MotionPrediction MotionPrior::predictConstantVelocity(double prevStamp, double stamp) const
 {
     MotionPrediction out;
-    if (!(useVelocity_ && velocity_.valid())) return out;
     const double dt = stamp - prevStamp;
+    out.dt = dt;
+    if (!(useVelocity_ && velocity_.valid())) return out;
     out.delta = velocity_.predict(dt);
     out.source = PriorSource::ConstantVelocity;
     if (params_.motionPrior)
@@ -85,6 +86,7 @@ MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
 {
     const double dt = std::abs(stamp - prevStamp);
     MotionPrediction out;
+    out.dt = stamp - prevStamp;
     if (sensors_.odometryDelta(prevStamp, stamp, out.delta))
     {
         out.source = PriorSource::Odometry;

@@ -41,8 +41,7 @@ void OdometryParams::validate() const
         req(s->registration.maxCorrespondenceDistance > 0,
             "max_correspondence_distance must be > 0");
         req(s->registration.maxIterations >= 1, "max_iterations must be >= 1");
-        req(s->maxTranslation > 0 && s->maxRotation > 0,
-            "max_translation/max_rotation must be > 0");
+        req(s->maxSpeed > 0 && s->maxAngularSpeed > 0, "max_speed/max_angular_speed must be > 0");
     }
     req(motionModel == "constant_velocity" || motionModel == "none",
         "motion_model must be constant_velocity or none");
@@ -66,8 +65,8 @@ void readRegistration(YamlSection s, StageParams& st)
     r.robustLoss = s.getEnum("robust_loss", r.robustLoss, kRobustLossNames);
     r.robustScale = s.getDouble("robust_scale", r.robustScale, 1e-6, 1e6);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
-    st.maxTranslation = s.getDouble("max_translation", st.maxTranslation, 1e-3, 1000.0);
-    st.maxRotation = s.getDouble("max_rotation", st.maxRotation, 1e-3, M_PI);
+    st.maxSpeed = s.getDouble("max_speed", st.maxSpeed, 1e-3, 1000.0);
+    st.maxAngularSpeed = s.getDouble("max_angular_speed", st.maxAngularSpeed, 1e-3, 1000.0);
     st.gateLeafFactor = s.getDouble("gate_leaf_factor", st.gateLeafFactor, 0.0, 10.0);
     s.finish();
 }
@@ -204,6 +203,7 @@ void readRecovery(YamlSection s, RecoveryParams& r)
     r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
     r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
     r.scorePoints = s.getInt("score_points", r.scorePoints, 16, 1000000);
+    r.hypothesisIterations = s.getInt("hypothesis_iterations", r.hypothesisIterations, 1, 100);
     s.finish();
 }
 }  // namespace

@@ -15,9 +15,10 @@ double angleOf(const Eigen::Isometry3d& T)
     return Eigen::AngleAxisd(T.linear()).angle();
 }
 
-bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s)
+/// Within the stage's speed limits over the step's dt.
+bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s, double dt)
 {
-    return d.translation().norm() <= s.maxTranslation && angleOf(d) <= s.maxRotation;
+    return d.translation().norm() <= s.maxSpeed * dt && angleOf(d) <= s.maxAngularSpeed * dt;
 }
 
 /// The stage's settings with its correspondence gate widened to the voxel leaf of the scan.
@@ -57,6 +58,7 @@ struct ScanMatcher::MapCall
     const RegistrationTarget& target;
     Eigen::Isometry3d prevPose;   ///< T_world_body of the previous scan
     Eigen::Isometry3d priorPose;  ///< prevPose * predicted motion
+    double dt;                    ///< s since the previous scan
     const std::optional<GravityPrior>& gravity;
 };
 
@@ -79,7 +81,7 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
         registration_.align(scan, previous_, predicted.delta, gated(s, leafSize), priors);
     st.s2sIterations = r.iterations;
     st.s2sCost = r.finalCost;
-    if (r.valid && plausibleStep(r.T, s)) return r.T;
+    if (r.valid && plausibleStep(r.T, s, predicted.dt)) return r.T;
     st.s2sRejected = true;
     return predicted.delta;
 }
@@ -100,7 +102,8 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
             ? mapCovariances_.withCovariances(map, params_.preprocess.normals.k,
                                               s.registration.covarianceEpsilon, params_.threads)
             : map;
-    const MapCall call{scan, leafSize, *target, prevPose, prevPose * predicted.delta, gravity};
+    const MapCall call{scan,         leafSize, *target, prevPose, prevPose * predicted.delta,
+                       predicted.dt, gravity};
     const std::optional<PosePrior> motion = motionPriorOf(predicted, call.priorPose);
     RegistrationResult r = alignToMap(call, guess, motion);
     bool ok = acceptable(call, r, motion, st);
@@ -127,7 +130,7 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
     if (params_.recovery.enabled && (!ok || looksWrong(r)))
     {
         recover(*active, r, st);
-        ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s);
+        ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s, call.dt);
     }
     st.s2mIterations = r.iterations;
     st.s2mCost = r.finalCost;
@@ -159,7 +162,8 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
 bool ScanMatcher::acceptable(const MapCall& call, const RegistrationResult& r,
                              const std::optional<PosePrior>& motion, ScanStats& st) const
 {
-    if (!r.valid || !plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap)) return false;
+    if (!r.valid || !plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap, call.dt))
+        return false;
     if (!motion) return true;
     const PriorInnovation in = priorInnovation(r, *motion);
     st.innovationD2 = in.d2;
@@ -198,10 +202,11 @@ bool ScanMatcher::looksWrong(const RegistrationResult& r) const
 void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanStats& st)
 {
     // Re-initialisation with a bounded budget: yaw offsets around the prediction (fast turns at
-    // low scan rates put plain ICP 30-45 deg off) and the identity motion are scored, with the
-    // result in hand, by one nearest-neighbour pass over a subset of the scan (the wider
-    // scan-to-scan gate); only the best is registered (without the motion prior, which is in
-    // doubt) and replaces the result if it scores better.
+    // low scan rates put plain ICP 30-45 deg off) and the identity motion, each refined by a few
+    // GICP iterations on a subset of the scan (scorePoints points, the wider scan-to-scan gate)
+    // and scored there by one association pass; only the best is registered with the whole scan
+    // (without the motion prior, which is in doubt) and replaces the result in hand if it scores
+    // better on the same subset.
     const auto& rp = params_.recovery;
     std::vector<Eigen::Isometry3d> guesses;
     const int steps = rp.yawStepDeg > 0 ? int(std::floor(rp.maxYawDeg / rp.yawStepDeg + 1e-9)) : 0;
@@ -213,32 +218,45 @@ void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanSta
     RegistrationParams wide = gated(params_.scanToMap, call.leafSize);
     wide.maxCorrespondenceDistance = std::max(
         wide.maxCorrespondenceDistance, params_.scanToScan.registration.maxCorrespondenceDistance);
-    const std::size_t n = call.scan.cloud().size();
-    const std::size_t stride = std::max<std::size_t>(1, n / std::size_t(rp.scorePoints));
-    // The hypotheses compete among themselves (unrefined, they would lose to any refined result,
-    // right or wrong); the winner is registered and then competes with the result in hand.
+    if (wide.residual == ResidualType::ClassicGicp) wide.residual = ResidualType::NormalGicp;
+    const PointCloud& cloud = call.scan.cloud();
+    const std::size_t stride = std::max<std::size_t>(1, cloud.size() / std::size_t(rp.scorePoints));
+    subset_.clear();
+    for (std::size_t i = 0; i < cloud.size(); i += stride)
+    {
+        subset_.push_back(cloud.x[i], cloud.y[i], cloud.z[i]);
+        subset_.nx.push_back(cloud.nx[i]);
+        subset_.ny.push_back(cloud.ny[i]);
+        subset_.nz.push_back(cloud.nz[i]);
+    }
+    RegistrationParams quick = wide;
+    quick.maxIterations = rp.hypothesisIterations;
     double bestCost = 2.0;
-    const Eigen::Isometry3d* pick = nullptr;
+    Eigen::Isometry3d pick = Eigen::Isometry3d::Identity();
     for (const auto& g : guesses)
     {
         st.hypotheses++;
-        const double c = registration_.score(call.scan, call.target, g, wide, stride).cost;
+        const RegistrationResult h = registration_.align(subset_, call.target, g, quick);
+        const Eigen::Isometry3d T = h.valid ? h.T : g;
+        const double c = registration_.score(subset_, call.target, T, wide, 1).cost;
         if (c < bestCost)
         {
             bestCost = c;
-            pick = &g;
+            pick = T;
         }
     }
-    if (!pick) return;
+    if (!(bestCost < 2.0)) return;
     const auto usable = [&](const RegistrationResult& r)
-    { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap); };
+    { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap, call.dt); };
     const double current =
-        usable(best) ? registration_.score(call.scan, call.target, best.T, wide, stride).cost : 2.0;
-    RegistrationResult fine = registration_.align(call.scan, call.target, *pick, wide);
-    if (fine.valid) fine = alignToMap(call, fine.T, std::nullopt);
+        usable(best) ? registration_.score(subset_, call.target, best.T, wide, 1).cost : 2.0;
+    const RegistrationResult fine = alignToMap(call, pick, std::nullopt);
     if (!usable(fine)) return;
-    const double fineCost = registration_.score(call.scan, call.target, fine.T, wide, stride).cost;
-    if (fineCost < current)
+    // Both measures must prefer it: with a partial sweep (Hesai XT32M) a wrong pose can match more
+    // of the subset while the whole scan's registration finds fewer inliers there.
+    if (!usable(best) ||
+        (fine.inlierRatio > best.inlierRatio &&
+         registration_.score(subset_, call.target, fine.T, wide, 1).cost < current))
     {
         best = fine;
         st.recovered = true;

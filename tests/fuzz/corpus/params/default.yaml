@@ -56,8 +56,8 @@ scan_to_scan:           # paper step 7
   transformation_epsilon: 1.0e-3
   covariance_epsilon: 1.0e-3
   robust_loss: none
-  max_translation: 1.0  # m: bigger steps are rejected (prior kept)
-  max_rotation: 1.0     # rad
+  max_speed: 10.0       # m/s: faster steps are rejected (prior kept; the original's 1 m/scan at 10 Hz)
+  max_angular_speed: 10.0  # rad/s
   gate_leaf_factor: 0.0 # gate = max(max_correspondence_distance, factor * leaf)
 
 scan_to_map:            # paper step 8
@@ -69,8 +69,8 @@ scan_to_map:            # paper step 8
   transformation_epsilon: 1.0e-5
   covariance_epsilon: 1.0e-3
   robust_loss: none
-  max_translation: 1.0
-  max_rotation: 1.0
+  max_speed: 10.0
+  max_angular_speed: 10.0
   gate_leaf_factor: 1.0 # map points are voxel centroids: gate at least one leaf
 
 keyframes:              # paper step 9

@@ -21,6 +21,7 @@ struct MotionPrediction
 {
     Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
     PriorSource source = PriorSource::None;
+    double dt = 0;  ///< s: the time step predicted over
     /// 1-sigma of delta (isotropic, m and rad); 0 = unknown (the prediction only seeds).
     double sigmaTranslation = 0;
     double sigmaRotation = 0;

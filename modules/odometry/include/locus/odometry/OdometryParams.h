@@ -16,8 +16,11 @@ struct StageParams
 {
     bool enabled = true;
     RegistrationParams registration;
-    double maxTranslation = 1.0;  ///< m: a bigger step than this is rejected (original: 1.0)
-    double maxRotation = 1.0;     ///< rad (original: 1.0)
+    /// A step faster than this over its time step is rejected. The original's per-scan limits
+    /// (1 m, 1 rad) as rates at its 10 Hz: per scan they rejected real 1 Hz steps (BALM every 2nd
+    /// scan: 1.08 m), and the recovery's every hypothesis with them.
+    double maxSpeed = 10.0;         ///< m/s
+    double maxAngularSpeed = 10.0;  ///< rad/s (a step's angle is also capped at pi)
     /// The correspondence gate used is max(max_correspondence_distance, leafFactor * leaf): map
     /// points are voxel centroids, so nearest neighbours of a perfectly aligned scan sit up to
     /// about one leaf apart at coarse leaves (0 disables).
@@ -40,8 +43,10 @@ struct RecoveryParams
     double minInlierRatio = 0.6;
     /// ... or below this fraction of the running median of the accepted ones.
     double relativeInlierDrop = 0.75;
-    /// Scan points (a stride subset) each hypothesis is scored with.
+    /// Scan points (a stride subset) each hypothesis is refined and scored with.
     int scorePoints = 256;
+    /// GICP iterations of each hypothesis on the subset before it is scored.
+    int hypothesisIterations = 3;
     /// Yaw hypotheses around the prediction: +-step, +-2 step, ... up to maxYaw (deg).
     double yawStepDeg = 15.0;
     double maxYawDeg = 60.0;
@@ -52,10 +57,13 @@ struct RecoveryParams
 /// Degeneracy-aware update (tunnels): translation directions whose scan-to-submap Hessian
 /// eigenvalue is below lambda_max / conditionThreshold keep the prior's motion instead of the
 /// registration's (solution remapping, Zhang, Kaess & Singh, ICRA 2016); their covariance is
-/// inflated.
+/// inflated. Off by default since the MAP motion prior (issue 14): the switch fired on
+/// feature-rich scans (normal-scatter condition 25-28 > 10 in the simulated urban world) and the
+/// generalization protocol is worse with it (pure-lidar cave / urban APE max 41 % / 62 % of the
+/// distance with it, 0.11 % / 0.10 % without).
 struct DegeneracyParams
 {
-    bool enabled = true;
+    bool enabled = false;
     double conditionThreshold = 10.0;
 };
 

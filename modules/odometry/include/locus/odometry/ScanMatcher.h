@@ -74,6 +74,7 @@ class ScanMatcher
     CloudTarget previous_;
     NeighbourhoodCovarianceCache mapCovariances_;  // classic GICP only
     std::deque<double> recentInliers_;             // of accepted scan-to-submap results
+    PointCloud subset_;                            // recovery: the scan subset (reused)
 };
 
 }  // namespace locus
