@@ -47,6 +47,7 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   # scan-to-submap result must pass an innovation test against it (99.9 % chi-square), else an
   # odometry/IMU prior is replaced by constant velocity (stats: prior_rejected) or recovery runs.
   motion_prior: true
+  hold_unobserved: true   # where the surfaces observe the pose less than the prior, the prior holds
   odometry_sigma_translation: 0.1   # m per s of prediction (1 cm per scan at 10 Hz)
   odometry_sigma_rotation: 0.05     # rad per s
   imu_sigma_rotation: 0.02          # rad per s

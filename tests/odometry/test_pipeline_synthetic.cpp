@@ -157,16 +157,17 @@ TEST(LidarOdometrySynthetic, TunnelDegeneracyKeepsThePriorAlongTheAxis)
 
 TEST(LidarOdometrySynthetic, OdometryMotionPriorAloneHoldsTheTunnelAxis)
 {
-    // Solution remapping off, the soft odometry prior on: the MAP estimate keeps most of the
-    // odometry's motion along the unobservable axis by itself. Identical scans pull towards "no
-    // motion" with the in-plane GICP information (~N/2 and more where ring normals tilt), so the
-    // prior must be tight to win (sigma 2 mm per scan here; 1 cm gives only 0.16 m of 9.5 m):
-    // that is why the remapping stays on by default and the prior only adds to it.
+    // Solution remapping off, the soft odometry prior on: the MAP estimate keeps the odometry's
+    // motion along the axis by itself where the surfaces observe it less than the prior does
+    // (holdUnobservedDirections). Identical scans of this ring tunnel give their estimated normals
+    // enough axial tilt (plane information ~4.8e4 along x after the voxel grid) that a 1 cm prior
+    // (1e4) does not win and the scans pull to "no motion"; at 2 mm (2.5e5) it holds: 9.44 m
+    // (9.07 m before the hold, with GICP's in-plane terms pulling).
     const double expected = 5.0 * 0.1 * 19;
     const double withPrior = runTunnel(false, 0.002);
     const double without = runTunnel(false);
     std::printf("tunnel: x after 19 steps: motion prior only %.3f m, nothing %.3f m (truth %.1f)\n",
                 withPrior, without, expected);
-    EXPECT_NEAR(withPrior, expected, 0.06 * expected);
+    EXPECT_NEAR(withPrior, expected, 0.02 * expected);
     EXPECT_GT(std::abs(without - expected), 10 * std::abs(withPrior - expected));
 }

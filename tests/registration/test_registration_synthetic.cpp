@@ -375,7 +375,8 @@ TEST(Registration, PriorInnovationIsTheMahalanobisDistanceOfTheLidarOnlyStep)
     const double st = 0.1, sr = 0.05;
     Eigen::Matrix<double, 6, 1> h;
     h << 1 / (st * st), 1 / (st * st), 1 / (st * st), 1 / (sr * sr), 1 / (sr * sr), 1 / (sr * sr);
-    r.hessian = h.asDiagonal();
+    r.planeHessian = h.asDiagonal();  // the information the test uses
+    r.hessian = r.planeHessian;
     r.T.translation() = Eigen::Vector3d(0.05, 0, 0);  // MAP offset 0.5 sigma -> lidar 1 sigma
     const locus::PosePrior prior{Eigen::Isometry3d::Identity(), st, sr};
     auto in = locus::priorInnovation(r, prior);
@@ -390,7 +391,7 @@ TEST(Registration, PriorInnovationIsTheMahalanobisDistanceOfTheLidarOnlyStep)
     EXPECT_FALSE(in.consistent);
     // Directions the lidar does not constrain (information below the prior's) are not tested:
     // there the MAP pose is the prior's and an offset says nothing.
-    r.hessian(2, 2) = 0.5 / (st * st);
+    r.planeHessian(2, 2) = 0.5 / (st * st);
     in = locus::priorInnovation(r, prior);
     EXPECT_EQ(in.dof, 5);
     EXPECT_NEAR(in.d2, 0.0, 1e-12);
@@ -422,4 +423,66 @@ TEST(Registration, ScoreOfAPoseWithoutOptimising)
     const auto far = reg.score(s.source, t, off, p, 1);
     EXPECT_EQ(far.matched, 0u);
     EXPECT_DOUBLE_EQ(far.cost, 1.0);
+}
+
+TEST(Registration, UnobservedDirectionsTakeThePriorsValue)
+{
+    // Plane information 4x the prior's along x and rotations, a quarter of it along y, none along
+    // z (prior-whitened eigenvalues 4, 0.25, 0): x keeps the MAP offset, y keeps a quarter of it,
+    // z takes the prior's value.
+    locus::RegistrationResult r;
+    r.valid = true;
+    const double st = 0.01, sr = 0.01;
+    Eigen::Matrix<double, 6, 1> h;
+    h << 4 / (st * st), 0.25 / (st * st), 0, 4 / (sr * sr), 4 / (sr * sr), 4 / (sr * sr);
+    r.planeHessian = h.asDiagonal();
+    r.hessian = r.planeHessian;
+    Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();
+    prior.translation() = Eigen::Vector3d(1, 2, 3);
+    r.T = prior;
+    r.T.translation() += Eigen::Vector3d(0.04, 0.08, -0.2);
+    r.T.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_EQ(locus::holdUnobservedDirections(r, locus::PosePrior{prior, st, sr}), 2);
+    EXPECT_NEAR(r.T.translation().x(), 1.04, 1e-12);
+    EXPECT_NEAR(r.T.translation().y(), 2.02, 1e-12);
+    EXPECT_NEAR(r.T.translation().z(), 3.0, 1e-12);
+    EXPECT_NEAR(Eigen::AngleAxisd(r.T.linear()).angle(), 0.02, 1e-12);  // observed: kept
+    // Everything observed: nothing changes.
+    r.planeHessian = Eigen::Matrix<double, 6, 6>::Identity() * 1e6;
+    const Eigen::Isometry3d before = r.T;
+    EXPECT_EQ(locus::holdUnobservedDirections(r, locus::PosePrior{prior, st, sr}), 0);
+    EXPECT_TRUE(r.T.isApprox(before, 1e-15));
+}
+
+TEST(Registration, PlaneHessianHasNoInformationAlongAFeaturelessCorridor)
+{
+    // Two parallel walls (normals +-y) and a floor (normal z): the surfaces say nothing about x,
+    // GICP's in-plane association terms do.
+    locus::PointCloud c;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> U(-10, 10), V(-1, 2);
+    for (int i = 0; i < 3000; i++)
+    {
+        const int wall = i % 3;
+        const float x = U(rng), h = V(rng);
+        if (wall < 2)
+            c.push_back(x, wall ? 2.f : -2.f, h);
+        else
+            c.push_back(x, h, -1.f);
+        c.nx.push_back(0);
+        c.ny.push_back(wall == 0 ? 1.f : wall == 1 ? -1.f : 0.f);
+        c.nz.push_back(wall == 2 ? 1.f : 0.f);
+    }
+    locus::CloudTarget target(c);
+    Registration reg(1);
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 0.5;
+    const auto r = reg.align(c, target, Eigen::Isometry3d::Identity(), p);
+    ASSERT_TRUE(r.valid);
+    // Source = target (identical normals): C_a + C_b = 2 (I - (1 - eps) n n^T), so every point
+    // carries 1/2 along each in-plane direction and 1/(2 eps) = 500 along its normal.
+    EXPECT_NEAR(r.planeHessian(0, 0), 0.0, 1e-9);
+    EXPECT_NEAR(r.hessian(0, 0), 3000 * 0.5, 1e-6);         // x is in-plane for every surface
+    EXPECT_NEAR(r.planeHessian(1, 1), 2000 * 500.0, 1e-3);  // the two walls
+    EXPECT_NEAR(r.planeHessian(2, 2), 1000 * 500.0, 1e-3);  // the floor
 }

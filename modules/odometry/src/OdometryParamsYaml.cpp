@@ -144,6 +144,7 @@ void readPriors(YamlSection s, SensorPriorParams& r)
     r.maxExtrapolation = s.getDouble("max_extrapolation", r.maxExtrapolation, 0.0, 1.0);
     r.gravitySigma = s.getDouble("gravity_sigma", r.gravitySigma, 0.0, 1.0);
     r.motionPrior = s.getBool("motion_prior", r.motionPrior);
+    r.holdUnobserved = s.getBool("hold_unobserved", r.holdUnobserved);
     r.odometrySigmaTranslation =
         s.getDouble("odometry_sigma_translation", r.odometrySigmaTranslation, 1e-6, 100.0);
     r.odometrySigmaRotation =

@@ -77,8 +77,9 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
     if (!s.enabled) return predicted.delta;
     RegistrationPriors priors;
     priors.motion = motionPriorOf(predicted, predicted.delta);
-    const RegistrationResult r =
+    RegistrationResult r =
         registration_.align(scan, previous_, predicted.delta, gated(s, leafSize), priors);
+    if (priors.motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *priors.motion);
     st.s2sIterations = r.iterations;
     st.s2sCost = r.finalCost;
     if (r.valid && plausibleStep(r.T, s, predicted.dt)) return r.T;
@@ -184,8 +185,10 @@ RegistrationResult ScanMatcher::alignToMap(const MapCall& call, const Eigen::Iso
     RegistrationPriors priors;
     priors.motion = motion;
     priors.gravity = call.gravity;
-    return registration_.align(call.scan, call.target, guess,
-                               gated(params_.scanToMap, call.leafSize), priors);
+    RegistrationResult r = registration_.align(call.scan, call.target, guess,
+                                               gated(params_.scanToMap, call.leafSize), priors);
+    if (motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *motion);
+    return r;
 }
 
 bool ScanMatcher::looksWrong(const RegistrationResult& r) const

@@ -322,10 +322,11 @@ std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCova
 /// covariance at the solution). Buffers are kept across calls.
 struct Registration::Impl
 {
-    std::vector<std::int32_t> corr;  // per source point: target index or -1
-    std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
-    std::vector<Match> matches;      // compacted, in source order
-    std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
+    std::vector<std::int32_t> corr;          // per source point: target index or -1
+    std::vector<Match> perPoint;             // per source point (valid where corr >= 0)
+    std::vector<Match> matches;              // compacted, in source order
+    std::vector<std::uint32_t> matchTarget;  // target index of each compacted match
+    std::vector<Mat13> partial;              // per-chunk sums of the quadratic form
     QuadraticGicpCost cost;
     Se3Manifold manifold;
 
@@ -408,11 +409,13 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
                          }
                      });
     matches.clear();
+    matchTarget.clear();
     double sumDist = 0;
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
             matches.push_back(perPoint[i]);
+            matchTarget.push_back(std::uint32_t(corr[i]));
             sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
         }
     res.correspondences = matches.size();
@@ -458,7 +461,9 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     const Eigen::Matrix3d R = res.T.linear();
     const Eigen::Vector3d tt = res.T.translation();
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 6> Hn = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    std::size_t k = 0;  // index into matches (compacted in source order)
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
@@ -479,6 +484,10 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         J.leftCols<3>() = -Eigen::Matrix3d::Identity();
         J.rightCols<3>() = skew(Ra);
         H.noalias() += J.transpose() * (m.M * J);
+        // the same along the target normal only (its information n^T M n)
+        const Eigen::Vector3d nb = in.target.normal(matchTarget[k++]);
+        const Eigen::Matrix<double, 1, 6> Jn = nb.transpose() * J;
+        Hn.noalias() += Jn.transpose() * (nb.dot(m.M * nb)) * Jn;
     }
     const std::size_t m = matches.size();
     res.meanDistance = sumDist / double(m);
@@ -488,6 +497,7 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     res.normalScatterEigenvectors = esN.eigenvectors();
     res.inlierRatio = double(m) / n;
     res.hessian = H;
+    res.planeHessian = Hn;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H);
     res.hessianEigenvalues = es.eigenvalues();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esT(H.topLeftCorner<3, 3>());
@@ -530,7 +540,7 @@ PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& pr
     z.tail<3>() = aa.angle() * aa.axis() / sr;
     Eigen::Matrix<double, 6, 1> w;
     w << st, st, st, sr, sr, sr;
-    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.hessian * w.asDiagonal();
+    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.planeHessian * w.asDiagonal();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
     const double s2 = r.residualVariance;
     for (int i = 0; i < 6; i++)
@@ -546,6 +556,39 @@ PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& pr
     static constexpr double kChi2[7] = {0, 10.828, 13.816, 16.266, 18.467, 20.515, 22.458};
     out.consistent = out.d2 <= kChi2[out.dof];
     return out;
+}
+
+int holdUnobservedDirections(RegistrationResult& r, const PosePrior& prior)
+{
+    const double st = prior.sigmaTranslation, sr = prior.sigmaRotation;
+    if (!(st > 0 && sr > 0) || !r.valid) return 0;
+    Eigen::Matrix<double, 6, 1> w;
+    w << st, st, st, sr, sr, sr;
+    // whitened offset of the MAP pose from the prior (tangent t + rho, Exp(phi) R)
+    Eigen::Matrix<double, 6, 1> z;
+    z.head<3>() = (r.T.translation() - prior.pose.translation()) / st;
+    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
+    z.tail<3>() = aa.angle() * aa.axis() / sr;
+    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.planeHessian * w.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+    int held = 0;
+    Eigen::Matrix<double, 6, 1> zk = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int i = 0; i < 6; i++)
+    {
+        const Eigen::Matrix<double, 6, 1> u = es.eigenvectors().col(i);
+        const double g = std::max(0.0, es.eigenvalues()(i));
+        if (g < 1.0) held++;
+        zk += std::min(1.0, g) * u.dot(z) * u;
+    }
+    if (!held) return 0;
+    const Eigen::Matrix<double, 6, 1> d = w.asDiagonal() * zk;
+    r.T.translation() = prior.pose.translation() + d.head<3>();
+    const Eigen::Vector3d phi = d.tail<3>();
+    const double th = phi.norm();
+    const Eigen::Matrix3d dR = th > 1e-15 ? Eigen::AngleAxisd(th, phi / th).toRotationMatrix()
+                                          : Eigen::Matrix3d::Identity();
+    r.T.linear() = dR * prior.pose.linear();
+    return held;
 }
 
 AlignmentScore Registration::score(const RegistrationSource& source,

@@ -41,6 +41,9 @@ struct SensorPriorParams
     /// Gaussian prior of both stages, with the sigmas below, whatever its source; weak directions
     /// then follow the prediction and well-constrained ones the lidar, with no switch.
     bool motionPrior = true;
+    /// Directions the surfaces observe less than the prior does keep the prior's value
+    /// (holdUnobservedDirections): a featureless tunnel's axis follows the prediction.
+    bool holdUnobserved = true;
     /// Wheel/visual odometry: sigma of the predicted motion per second of prediction.
     double odometrySigmaTranslation = 0.1;  ///< m/s
     double odometrySigmaRotation = 0.05;    ///< rad/s

@@ -133,6 +133,11 @@ struct RegistrationResult
     /// from the Gauss-Newton Hessian scaled by the residual variance.
     Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
     Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
+    /// The part of `hessian` the surfaces observe: each match's information along its target
+    /// normal only, sum J^T n (n^T M n) n^T J. GICP's in-plane terms (information ~1/2 per point
+    /// and direction, from nearest-neighbour association, not from geometry) are left out: in a
+    /// featureless tunnel they pull the pose towards the previous scan's ring pattern.
+    Eigen::Matrix<double, 6, 6> planeHessian = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> hessianEigenvalues = Eigen::Matrix<double, 6, 1>::Zero();
     Eigen::Vector3d translationEigenvalues =
         Eigen::Vector3d::Zero();  ///< of the 3x3 translation block
@@ -179,6 +184,7 @@ struct PriorInnovation
     bool consistent = true;  ///< d2 below the chi-square 99.9 % quantile for dof
 };
 
+/// The innovation uses the plane information (planeHessian), the part that the geometry observes.
 /// With the MAP optimum x of lidar information H (unscaled, as optimised) and prior information
 /// P^-1 = diag(I/st^2, I/sr^2) around the prior x_p, the lidar alone would have reached
 /// x_l = x + H^-1 P^-1 (x - x_p) (the optimality condition of the sum of both quadratics). In the
@@ -186,6 +192,14 @@ struct PriorInnovation
 /// is (1 + 1/g_i) z_i (z = whitened x - x_p), with variance 1 + s2/g_i (prior plus lidar, s2 the
 /// residual variance): d2 = sum (1 + 1/g_i)^2 z_i^2 / (1 + s2/g_i) over g_i >= 1.
 PriorInnovation priorInnovation(const RegistrationResult& result, const PosePrior& prior);
+
+/// Where the surfaces observe the pose less than the prior does (prior-whitened plane information
+/// below 1), the MAP pose takes the prior's value: the smooth, threshold-free form of solution
+/// remapping (Zhang, Kaess & Singh 2016) with the prior's own information as the yardstick, so a
+/// feature-rich scan is never touched and a tunnel axis follows the prediction instead of GICP's
+/// in-plane association terms. Component i of the offset from the prior is scaled by min(1, g_i).
+/// Returns the number of directions with g_i < 1.
+int holdUnobservedDirections(RegistrationResult& result, const PosePrior& prior);
 
 /// ICP-like registration (think mrpt::slam::CICP, but GICP on Ceres): aligns a source scan with
 /// normals to a target from an initial guess. Correspondences: nearest target point within the
