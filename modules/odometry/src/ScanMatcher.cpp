@@ -130,7 +130,8 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
     }
     if (params_.recovery.enabled && (!ok || looksWrong(r)))
     {
-        recover(*active, r, st);
+        recover(*active, motionPriorOf(active == &call ? predicted : fallback, active->priorPose),
+                r, st);
         ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s, call.dt);
     }
     st.s2mIterations = r.iterations;
@@ -202,7 +203,8 @@ bool ScanMatcher::looksWrong(const RegistrationResult& r) const
            r.inlierRatio < rp.relativeInlierDrop * percentile(recentInliers_, 0.5);
 }
 
-void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanStats& st)
+void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& motion,
+                          RegistrationResult& best, ScanStats& st)
 {
     // Re-initialisation with a bounded budget: yaw offsets around the prediction (fast turns at
     // low scan rates put plain ICP 30-45 deg off) and the identity motion, each refined by a few
@@ -253,7 +255,10 @@ void ScanMatcher::recover(const MapCall& call, RegistrationResult& best, ScanSta
     { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap, call.dt); };
     const double current =
         usable(best) ? registration_.score(subset_, call.target, best.T, wide, 1).cost : 2.0;
-    const RegistrationResult fine = alignToMap(call, pick, std::nullopt);
+    RegistrationResult fine = alignToMap(call, pick, std::nullopt);
+    // The prior is in doubt where the surfaces observe the pose, not where they do not: there
+    // (a tunnel axis) the recovered pose keeps the prior's value as every other result does.
+    if (motion && params_.priors.holdUnobserved) holdUnobservedDirections(fine, *motion);
     if (!usable(fine)) return;
     // Both measures must prefer it: with a partial sweep (Hesai XT32M) a wrong pose can match more
     // of the subset while the whole scan's registration finds fewer inliers there.

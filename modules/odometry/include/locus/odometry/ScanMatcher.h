@@ -64,7 +64,8 @@ class ScanMatcher
     bool acceptable(const MapCall& call, const RegistrationResult& r,
                     const std::optional<PosePrior>& motion, ScanStats& st) const;
     bool looksWrong(const RegistrationResult& r) const;
-    void recover(const MapCall& call, RegistrationResult& best, ScanStats& st);
+    void recover(const MapCall& call, const std::optional<PosePrior>& motion,
+                 RegistrationResult& best, ScanStats& st);
     int remapDegenerate(const RegistrationResult& r, const Eigen::Isometry3d& priorPose,
                         MapMatch& out) const;
 
