@@ -115,6 +115,8 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
     const MapCall* active = &call;
     if (!ok && isSensorPrior(predicted.source) && fallback.source == PriorSource::ConstantVelocity)
     {
+        // Should nothing be accepted, the scan keeps the lidar's own prediction, not the sensor's.
+        out.pose = cv.priorPose;
         const std::optional<PosePrior> cvMotion = motionPriorOf(fallback, cv.priorPose);
         RegistrationResult rc = alignToMap(cv, cv.priorPose, cvMotion);
         ScanStats stc = st;
@@ -122,7 +124,6 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
         {
             st = stc;
             st.priorRejected = true;
-            out.pose = cv.priorPose;
             active = &cv;
             r = rc;
             ok = true;
@@ -225,6 +226,7 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
         wide.maxCorrespondenceDistance, params_.scanToScan.registration.maxCorrespondenceDistance);
     if (wide.residual == ResidualType::ClassicGicp) wide.residual = ResidualType::NormalGicp;
     const PointCloud& cloud = call.scan.cloud();
+    if (!cloud.hasNormals()) return;  // the hypotheses are registered with the normals
     const std::size_t stride = std::max<std::size_t>(1, cloud.size() / std::size_t(rp.scorePoints));
     subset_.clear();
     for (std::size_t i = 0; i < cloud.size(); i += stride)
