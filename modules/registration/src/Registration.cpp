@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 namespace locus
 {
@@ -54,6 +55,7 @@ struct Match
 {
     Eigen::Vector3d a, b;
     Eigen::Matrix3d M;
+    std::uint32_t target = 0;  ///< index of b in the target (its normal: the plane information)
 };
 
 using Mat13 = Eigen::Matrix<double, 13, 13>;
@@ -322,11 +324,10 @@ std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCova
 /// covariance at the solution). Buffers are kept across calls.
 struct Registration::Impl
 {
-    std::vector<std::int32_t> corr;          // per source point: target index or -1
-    std::vector<Match> perPoint;             // per source point (valid where corr >= 0)
-    std::vector<Match> matches;              // compacted, in source order
-    std::vector<std::uint32_t> matchTarget;  // target index of each compacted match
-    std::vector<Mat13> partial;              // per-chunk sums of the quadratic form
+    std::vector<std::int32_t> corr;  // per source point: target index or -1
+    std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
+    std::vector<Match> matches;      // compacted, in source order
+    std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
     QuadraticGicpCost cost;
     Se3Manifold manifold;
 
@@ -348,6 +349,7 @@ void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Ei
     Match& m = perPoint[i];
     m.a = in.source.pointd(i);
     m.b = in.target.point(idx);
+    m.target = idx;
     if (p.residual == ResidualType::PointToPlane)
     {
         const Eigen::Vector3d nb = in.target.normal(idx);
@@ -409,13 +411,11 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
                          }
                      });
     matches.clear();
-    matchTarget.clear();
     double sumDist = 0;
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
             matches.push_back(perPoint[i]);
-            matchTarget.push_back(std::uint32_t(corr[i]));
             sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
         }
     res.correspondences = matches.size();
@@ -463,7 +463,6 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 6> Hn = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    std::size_t k = 0;  // index into matches (compacted in source order)
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
@@ -485,7 +484,7 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         J.rightCols<3>() = skew(Ra);
         H.noalias() += J.transpose() * (m.M * J);
         // the same along the target normal only (its information n^T M n)
-        const Eigen::Vector3d nb = in.target.normal(matchTarget[k++]);
+        const Eigen::Vector3d nb = in.target.normal(m.target);
         const Eigen::Matrix<double, 1, 6> Jn = nb.transpose() * J;
         Hn.noalias() += Jn.transpose() * (nb.dot(m.M * nb)) * Jn;
     }
@@ -527,27 +526,44 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     res.covariance = Hpost.completeOrthogonalDecomposition().pseudoInverse();
 }
 
+namespace
+{
+/// The MAP pose's offset from the prior in the registration tangent (t + rho, Exp(phi) R) and the
+/// plane information, both whitened by the prior sigmas w: z = w^-1 offset, G = w H_plane w.
+struct WhitenedAgainstPrior
+{
+    Eigen::Matrix<double, 6, 1> w, z;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> planeInfo;
+};
+
+std::optional<WhitenedAgainstPrior> whitenedAgainstPrior(const RegistrationResult& r,
+                                                         const PosePrior& prior)
+{
+    const double st = prior.sigmaTranslation, sr = prior.sigmaRotation;
+    if (!(st > 0 && sr > 0) || !r.valid) return std::nullopt;
+    WhitenedAgainstPrior out;
+    out.w << st, st, st, sr, sr, sr;
+    out.z.head<3>() = r.T.translation() - prior.pose.translation();
+    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
+    out.z.tail<3>() = aa.angle() * aa.axis();
+    out.z = out.z.cwiseQuotient(out.w);
+    out.planeInfo.compute(out.w.asDiagonal() * r.planeHessian * out.w.asDiagonal());
+    return out;
+}
+}  // namespace
+
 PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& prior)
 {
     PriorInnovation out;
-    const double st = prior.sigmaTranslation, sr = prior.sigmaRotation;
-    if (!(st > 0 && sr > 0) || !r.valid) return out;
-    // Offset of the MAP pose from the prior in the registration tangent (t + rho, Exp(phi) R),
-    // whitened by the prior sigmas.
-    Eigen::Matrix<double, 6, 1> z;
-    z.head<3>() = (r.T.translation() - prior.pose.translation()) / st;
-    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
-    z.tail<3>() = aa.angle() * aa.axis() / sr;
-    Eigen::Matrix<double, 6, 1> w;
-    w << st, st, st, sr, sr, sr;
-    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.planeHessian * w.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+    const auto wp = whitenedAgainstPrior(r, prior);
+    if (!wp) return out;
+    const auto& es = wp->planeInfo;
     const double s2 = r.residualVariance;
     for (int i = 0; i < 6; i++)
     {
         const double g = es.eigenvalues()(i);
         if (!(g >= 1.0)) continue;
-        const double zi = es.eigenvectors().col(i).dot(z);
+        const double zi = es.eigenvectors().col(i).dot(wp->z);
         const double k = 1.0 + 1.0 / g;
         out.d2 += k * k * zi * zi / (1.0 + s2 / g);
         out.dof++;
@@ -560,17 +576,9 @@ PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& pr
 
 int holdUnobservedDirections(RegistrationResult& r, const PosePrior& prior)
 {
-    const double st = prior.sigmaTranslation, sr = prior.sigmaRotation;
-    if (!(st > 0 && sr > 0) || !r.valid) return 0;
-    Eigen::Matrix<double, 6, 1> w;
-    w << st, st, st, sr, sr, sr;
-    // whitened offset of the MAP pose from the prior (tangent t + rho, Exp(phi) R)
-    Eigen::Matrix<double, 6, 1> z;
-    z.head<3>() = (r.T.translation() - prior.pose.translation()) / st;
-    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
-    z.tail<3>() = aa.angle() * aa.axis() / sr;
-    const Eigen::Matrix<double, 6, 6> G = w.asDiagonal() * r.planeHessian * w.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+    const auto wp = whitenedAgainstPrior(r, prior);
+    if (!wp) return 0;
+    const auto& es = wp->planeInfo;
     int held = 0;
     Eigen::Matrix<double, 6, 1> zk = Eigen::Matrix<double, 6, 1>::Zero();
     for (int i = 0; i < 6; i++)
@@ -578,10 +586,10 @@ int holdUnobservedDirections(RegistrationResult& r, const PosePrior& prior)
         const Eigen::Matrix<double, 6, 1> u = es.eigenvectors().col(i);
         const double g = std::max(0.0, es.eigenvalues()(i));
         if (g < 1.0) held++;
-        zk += std::min(1.0, g) * u.dot(z) * u;
+        zk += std::min(1.0, g) * u.dot(wp->z) * u;
     }
     if (!held) return 0;
-    const Eigen::Matrix<double, 6, 1> d = w.asDiagonal() * zk;
+    const Eigen::Matrix<double, 6, 1> d = wp->w.asDiagonal() * zk;
     r.T.translation() = prior.pose.translation() + d.head<3>();
     const Eigen::Vector3d phi = d.tail<3>();
     const double th = phi.norm();
