@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages this project needs (only the missing ones). Run as root.
 set -euo pipefail
-PKGS=(build-essential cmake git pkg-config libmrpt-dev mrpt-apps libfyaml-dev libceres-dev libnanoflann-dev
+PKGS=(build-essential cmake git pkg-config libmrpt-dev mrpt-apps libyaml-dev libceres-dev libnanoflann-dev
       libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
       libegl-mesa0 libgl1-mesa-dri xvfb xauth x11-apps libegl-dev libopengl-dev xdotool
       librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev

@@ -131,7 +131,7 @@ TEST(YamlDuplicateKeys, FlowCollections)
     // A duplicate inside a flow mapping, also over several lines.
     EXPECT_EQ(dupError("preprocess: {min_range: 1, voxel: {n_desired: 1, n_desired: 2}}\n"),
               expected("preprocess.voxel.n_desired", 1, 1, 50));
-    EXPECT_EQ(dupError("a: {x: 1,\n    \"x\": 2}\n"), expected("a.x", 1, 2, 6));
+    EXPECT_EQ(dupError("a: {x: 1,\n    \"x\": 2}\n"), expected("a.x", 1, 2, 5));
     // The block mapping continues after a multi-line flow value.
     EXPECT_EQ(dupError("a: [1,\n  2]\nb: 1\na: 3\n"), expected("a", 1, 4, 1));
 }
@@ -147,7 +147,7 @@ TEST(YamlDuplicateKeys, DocumentsLineEndingsAndMalformedText)
     EXPECT_EQ(dupError("\xEF\xBB\xBF"
                        "a: 1\na: 2\n"),
               expected("a", 1, 2, 1));
-    // Syntax errors are errors (libfyaml's message, at its line and column), not duplicates.
+    // Syntax errors are errors (libyaml's message, at its line and column), not duplicates.
     for (const std::string bad :
          {"a: [1, 2\nc: 3\n", "a: {b: 1\n", "a: 'x\n", "{", "]]]", "\"", "a: 1\n b: 2\n"})
     {
@@ -157,8 +157,13 @@ TEST(YamlDuplicateKeys, DocumentsLineEndingsAndMalformedText)
         EXPECT_EQ(e.find("duplicated"), std::string::npos) << bad << " -> " << e;
     }
     // Valid YAML that no parameter file can mean: empty keys, a key without any value.
-    EXPECT_EQ(dupError("- - - :\n"), "p.yaml: key '[0][0][0]': a mapping key is empty");
-    EXPECT_EQ(dupError(":\n"), "p.yaml: key '<top>': a mapping key is empty");
+    EXPECT_EQ(dupError("- - - ? \n      : 1\n"),
+              "p.yaml:1:8: key '[0][0][0]': a mapping key is empty");
+    EXPECT_EQ(dupError("? \n: 1\n"), "p.yaml:1:2: key '<top>': a mapping key is empty");
+    // YAML 1.1 (libyaml) has no implicit empty key: ":" alone is a syntax error.
+    EXPECT_EQ(dupError(":\n"),
+              "p.yaml:1:1: malformed YAML: did not find expected key (while "
+              "parsing a block mapping that starts at 1:1)");
     EXPECT_EQ(dupError("a: |"), "");        // an empty block scalar is the empty text
     EXPECT_EQ(dupError("? x\n: y\n"), "");  // an explicit key
 }

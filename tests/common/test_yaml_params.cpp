@@ -96,24 +96,49 @@ TEST(YamlParams, SyntaxErrorsNameLineAndColumn)
     // libfyaml's message at its position (1-based line and column).
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"threads: 1\n  bad indent: [\n",
-         "t.yaml:1:10: malformed YAML: invalid multiline plain key"},
-        {"a: 'x\n", "t.yaml:1:5: malformed YAML: single-quoted scalar without closing quote"},
+         "t.yaml:2:13: malformed YAML: mapping values are not allowed in this context"},
+        {"a: 'x\n",
+         "t.yaml:2:1: malformed YAML: found unexpected end of stream (while scanning a quoted "
+         "scalar that starts at 1:4)"},
         {"a: 1\nb: \"x\n",
-         "t.yaml:2:5: malformed YAML: double-quoted scalar without closing quote"},
+         "t.yaml:3:1: malformed YAML: found unexpected end of stream (while scanning a quoted "
+         "scalar that starts at 2:4)"},
         {"a: 1\nb: 2\nc: x: 1\n",
-         "t.yaml:3:5: malformed YAML: invalid nested block mapping on the same line"},
+         "t.yaml:3:5: malformed YAML: mapping values are not allowed in this context"},
         {"a: [1]]\n",
-         "t.yaml:1:7: malformed YAML: flow sequence with invalid extra closing bracket"},
+         "t.yaml:1:7: malformed YAML: did not find expected key (while parsing a block mapping "
+         "that starts at 1:1)"},
         {"a: 1\nb: \xb1"
          "1\n",
          "t.yaml:2:4: malformed YAML: invalid UTF-8"},
         {"a: \xc3\xa9t\xc3\xa9\nb: x\xe2\x82\n", "t.yaml:2:5: malformed YAML: invalid UTF-8"},
         {std::string("a: \x01\x02\xff\xfe\n"), "t.yaml:1:6: malformed YAML: invalid UTF-8"},
+        // Surrogate, above U+10FFFF, overlong: libfyaml 0.7.12 hung on the first two after '%'.
+        {"a: 1\n%x\xed\xa0\x80\n", "t.yaml:2:3: malformed YAML: invalid UTF-8"},
+        {"%x\xf4\x90\x80\x80\n", "t.yaml:1:3: malformed YAML: invalid UTF-8"},
+        {"a: \xe0\x9f\xbf\n", "t.yaml:1:4: malformed YAML: invalid UTF-8"},
+        {"a: \xf0\x8f\xbf\xbf\n", "t.yaml:1:4: malformed YAML: invalid UTF-8"},
+        // Well-formed UTF-8 that YAML does not allow, at its character's line and column.
+        {"a: 1\nb: \xc3\xa9\x01\n",
+         "t.yaml:2:5: malformed YAML: control characters are not allowed"},
+        {"a: \xc2\x80\n", "t.yaml:1:4: malformed YAML: control characters are not allowed"},
         {std::string(100, '[') + std::string(100, ']'),
-         "t.yaml:1:64: malformed YAML: Max depth (64) exceeded"},
+         "t.yaml:1:65: malformed YAML: nested deeper than 64 levels"},
     };
     for (const auto& [text, message] : cases)
         EXPECT_EQ(errorOf([&] { locus::parseYamlText(text, "t.yaml"); }), message) << text;
+}
+
+TEST(YamlParams, WellFormedUtf8AtTheEdgesOfEachRangeIsAccepted)
+{
+    // U+00A0, U+07FF, U+0800, U+D7FF, U+E000, U+FFFD, U+10000, U+10FFFF (U+0080..U+009F, U+FFFE and
+    // U+FFFF are not printable YAML characters: the next test).
+    const std::string edges =
+        "\xc2\xa0\xdf\xbf\xe0\xa0\x80\xed\x9f\xbf\xee\x80\x80"
+        "\xef\xbf\xbd\xf0\x90\x80\x80\xf4\x8f\xbf\xbf";
+    auto s = sec("a: '" + edges + "'\n");
+    EXPECT_EQ(s.getString("a", ""), edges);
+    EXPECT_NO_THROW(s.finish());
 }
 
 TEST(YamlParams, ScalarsNullsAndEmptyValues)
@@ -133,9 +158,9 @@ TEST(YamlParams, ScalarsNullsAndEmptyValues)
               "t.yaml:1:5: key 'a.b': no value (write ~ for the default)");
     // Anchors and aliases, and non-scalar keys, have no use in parameter files.
     EXPECT_EQ(errorOf([] { sec("a: &x 5\nb: *x\n"); }),
-              "t.yaml:2:5: key 'b': aliases (*name) are not supported in parameter files");
+              "t.yaml:2:4: key 'b': aliases (*name) are not supported in parameter files");
     EXPECT_EQ(errorOf([] { sec("m:\n  ? [1, 2]\n  : 3\n"); }),
-              "t.yaml:2:6: key 'm': a mapping key must be a scalar, not a sequence");
+              "t.yaml:2:5: key 'm': a mapping key must be a scalar, not a sequence");
 }
 
 TEST(YamlParams, ParsingLeavesStderrAlone)

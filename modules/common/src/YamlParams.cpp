@@ -1,13 +1,15 @@
-// Parameter files are parsed by libfyaml directly (the library MRPT's yaml uses), not by
-// mrpt::containers::yaml::FromText(): MRPT 2.5.8 prints libfyaml's syntax errors on stderr and
-// returns a partial tree, and keeps one of two equal keys of a mapping silently. Here libfyaml's
-// diagnostics go to a diag object owned by the parse (nothing is printed, no process-wide state is
-// touched, so parses may run in any thread), and the document is converted into the
-// mrpt::containers::yaml tree that YamlSection and the loaders read, checking every mapping for
-// duplicated keys on the way.
-#include <libfyaml.h>
+// Parameter files are parsed by libyaml's event parser directly, not by
+// mrpt::containers::yaml::FromText(): MRPT 2.5.8 prints its parser's syntax errors on stderr and
+// returns a partial tree, and keeps one of two equal keys of a mapping silently. libyaml
+// (yaml_parser_parse, the parser PyYAML's C backend uses, fuzzed by OSS-Fuzz) keeps its errors in
+// the parser object (nothing is printed, no process-wide state is touched, so parses may run in
+// any thread); the events are built here into the mrpt::containers::yaml tree that YamlSection
+// and the loaders read, checking every mapping for duplicated keys on the way. libfyaml 0.7.12
+// (what MRPT links, used here before) hung and crashed under our fuzzer (tests/reliability/
+// fuzz_regressions/params/libfyaml_*).
 #include <locus/common/Error.h>
 #include <locus/common/YamlParams.h>
+#include <yaml.h>
 
 #include <cerrno>
 #include <cmath>
@@ -70,116 +72,124 @@ std::string at(const std::string& origin, const TextPos& p)
     return origin + ":" + std::to_string(p.line) + ":" + std::to_string(p.column);
 }
 
-TextPos posOf(const fy_mark* m)
+TextPos posOf(const yaml_mark_t& m)
 {
-    return m ? TextPos{m->line + 1, m->column + 1} : TextPos{};
+    return TextPos{static_cast<int>(m.line) + 1, static_cast<int>(m.column) + 1};
 }
 
-/// Where a node starts: a scalar's own token, a collection's first scalar (libfyaml 0.7 keeps no
-/// marks on collections); unknown for an empty value.
-TextPos posOf(fy_node* n)
-{
-    if (!n) return {};
-    if (fy_node_get_type(n) == FYNT_SCALAR)
-    {
-        fy_token* t = fy_node_get_scalar_token(n);
-        return t ? posOf(fy_token_start_mark(t)) : TextPos{};
-    }
-    void* it = nullptr;
-    if (fy_node_get_type(n) == FYNT_SEQUENCE)
-    {
-        while (fy_node* item = fy_node_sequence_iterate(n, &it))
-            if (const TextPos p = posOf(item); p.line > 0) return p;
-        return {};
-    }
-    while (fy_node_pair* kv = fy_node_mapping_iterate(n, &it))
-        for (fy_node* part : {fy_node_pair_key(kv), fy_node_pair_value(kv)})
-            if (const TextPos p = posOf(part); p.line > 0) return p;
-    return {};
-}
+/// Deeper nesting is rejected (the tree is built recursively; libyaml itself has no limit).
+constexpr int kMaxDepth = 64;
 
-/// libfyaml's diagnostics of one parse, collected here: libfyaml never prints them anywhere.
-class ParseDiagnostics
+/// The events of one parse, one at a time. A syntax error throws
+/// "<origin>:LINE:COL: malformed YAML: <libyaml's problem>[ (<its context>)]".
+class EventStream
 {
    public:
-    ParseDiagnostics()
+    EventStream(const std::string& text, const std::string& origin) : text_(text), origin_(origin)
     {
-        fy_diag_cfg cfg;
-        fy_diag_cfg_default(&cfg);  // (its default output is stderr: replaced below)
-        cfg.fp = nullptr;
-        cfg.output_fn = &ParseDiagnostics::keepOutput;
-        cfg.user = &printed_;
-        cfg.colorize = false;
-        diag_ = fy_diag_create(&cfg);
-        if (diag_) fy_diag_set_collect_errors(diag_, true);
+        if (!yaml_parser_initialize(&parser_))
+            throw Error(origin + ": cannot start the YAML parser (out of memory)");
+        // No encoding set: libyaml skips a UTF-8 byte order mark (checkUtf8 already rejected
+        // anything that is not UTF-8).
+        yaml_parser_set_input_string(&parser_, reinterpret_cast<const unsigned char*>(text.data()),
+                                     text.size());
     }
-    ~ParseDiagnostics()
+    ~EventStream()
     {
-        if (diag_) fy_diag_destroy(diag_);
+        if (have_) yaml_event_delete(&event_);
+        yaml_parser_delete(&parser_);
     }
-    ParseDiagnostics(const ParseDiagnostics&) = delete;
-    ParseDiagnostics& operator=(const ParseDiagnostics&) = delete;
+    EventStream(const EventStream&) = delete;
+    EventStream& operator=(const EventStream&) = delete;
 
-    fy_diag* get() const { return diag_; }
-
-    /// Throws "<origin>:LINE:COL: malformed YAML: <libfyaml's message>" for the first error
-    /// libfyaml reported, if any.
-    void throwFirstError(const std::string& origin) const
+    /// The next event (valid until the next call).
+    const yaml_event_t& next()
     {
-        void* it = nullptr;
-        while (const fy_diag_error* e = fy_diag_errors_iterate(diag_, &it))
-            if (e->type >= FYET_ERROR)
-                throw Error(at(origin, TextPos{e->line, e->column}) +
-                            ": malformed YAML: " + oneLine(e->msg ? e->msg : "syntax error"));
-        // Not collected (collection covers the parser's errors; this is a safety net).
-        if (const auto p = printed_.find("error:"); p != std::string::npos)
-            throw Error(origin + ": malformed YAML: " + oneLine(printed_.substr(p + 6)));
+        if (have_) yaml_event_delete(&event_);
+        have_ = false;
+        if (!yaml_parser_parse(&parser_, &event_)) throwError();
+        have_ = true;
+        return event_;
     }
+    const std::string& origin() const { return origin_; }
 
    private:
-    static void keepOutput(fy_diag*, void* user, const char* buf, size_t len)
+    [[noreturn]] void throwError() const
     {
-        static_cast<std::string*>(user)->append(buf, len);
+        std::string what = parser_.problem ? parser_.problem : "syntax error";
+        if (parser_.context)
+        {
+            const TextPos c = posOf(parser_.context_mark);
+            what += std::string(" (") + parser_.context + " that starts at " +
+                    std::to_string(c.line) + ":" + std::to_string(c.column) + ")";
+        }
+        // A reader error (a character YAML does not allow) has a byte offset, not a mark.
+        const TextPos p = parser_.error == YAML_READER_ERROR ? posOfOffset(parser_.problem_offset)
+                                                             : posOf(parser_.problem_mark);
+        throw Error(at(origin_, p) + ": malformed YAML: " + trim(what));
     }
-    static std::string oneLine(const std::string& s) { return trim(s.substr(0, s.find('\n'))); }
 
-    std::string printed_;
-    fy_diag* diag_ = nullptr;
+    /// The line and column (in characters) of a byte offset of the text.
+    TextPos posOfOffset(std::size_t offset) const
+    {
+        TextPos p{1, 1};
+        for (std::size_t i = 0; i < offset && i < text_.size(); i++)
+        {
+            if (text_[i] == '\n')
+                p = {p.line + 1, 1};
+            else if ((static_cast<unsigned char>(text_[i]) & 0xC0) != 0x80)
+                p.column++;  // not a UTF-8 continuation byte
+        }
+        return p;
+    }
+
+    const std::string& text_;
+    std::string origin_;
+    yaml_parser_t parser_{};
+    yaml_event_t event_{};
+    bool have_ = false;
 };
 
-/// libfyaml's document -> the mrpt::containers::yaml tree. Every scalar stays text (as MRPT's
+/// libyaml's events -> the mrpt::containers::yaml tree. Every scalar stays text (as MRPT's
 /// loader does; YamlSection converts and checks it), a plain ~ / null / Null / NULL is null.
 /// Throws "<origin>:LINE:COL: key 'a.b': <problem>" for a duplicated key, an empty key or value, a
 /// key that is not a scalar and an alias.
 class TreeBuilder
 {
    public:
-    explicit TreeBuilder(const std::string& origin) : origin_(origin) {}
+    explicit TreeBuilder(EventStream& events) : events_(events), origin_(events.origin()) {}
 
-    node_t convert(fy_node* n, const std::string& path, const TextPos& keyPos) const
+    /// The node that starts with event `e` (consumes its events up to its end).
+    node_t convert(const yaml_event_t& e, const std::string& path, const TextPos& keyPos, int depth)
     {
-        if (fy_node_is_null(n))  // nothing at all after the key, e.g. "a:" (not "a: ~")
+        const TextPos pos = posOf(e.start_mark);
+        switch (e.type)
         {
-            if (path.empty()) return {};  // an empty document
-            fail(keyPos, path, "no value (write ~ for the default)");
-        }
-        switch (fy_node_get_type(n))
-        {
-            case FYNT_SCALAR:
-                return scalar(n, path);
-            case FYNT_SEQUENCE:
+            case YAML_SCALAR_EVENT:
+                return scalar(e, path, keyPos);
+            case YAML_ALIAS_EVENT:
+                fail(pos, path, "aliases (*name) are not supported in parameter files");
+            case YAML_SEQUENCE_START_EVENT:
             {
+                checkDepth(pos, depth);
                 node_t out;
                 auto& seq = out.d.emplace<mrpt::containers::yaml::sequence_t>();
-                void* it = nullptr;
-                while (fy_node* item = fy_node_sequence_iterate(n, &it))
-                    seq.push_back(convert(item, path + "[" + std::to_string(seq.size()) + "]", {}));
+                for (;;)
+                {
+                    const yaml_event_t& item = events_.next();
+                    if (item.type == YAML_SEQUENCE_END_EVENT) break;
+                    const std::string sub = path + "[" + std::to_string(seq.size()) + "]";
+                    seq.push_back(convert(item, sub, posOf(item.start_mark), depth + 1));
+                }
                 return out;
             }
-            case FYNT_MAPPING:
-                return mapping(n, path);
+            case YAML_MAPPING_START_EVENT:
+                checkDepth(pos, depth);
+                return mapping(path, depth);
+            default:
+                break;
         }
-        fail(posOf(n), path, "unknown YAML node type");
+        fail(pos, path, "unexpected YAML event");
     }
 
    private:
@@ -190,27 +200,38 @@ class TreeBuilder
                     "': " + problem);
     }
 
-    /// A scalar's text (unquoted, escapes and folding applied).
-    std::string text(fy_node* n, const std::string& path) const
+    void checkDepth(const TextPos& p, int depth) const
     {
-        if (fy_node_get_style(n) == FYNS_ALIAS)
-            fail(posOf(n), path, "aliases (*name) are not supported in parameter files");
-        size_t len = 0;
-        const char* s = fy_node_get_scalar(n, &len);
-        return s ? std::string(s, len) : std::string();
+        if (depth >= kMaxDepth)
+            throw Error(at(origin_, p) + ": malformed YAML: nested deeper than " +
+                        std::to_string(kMaxDepth) + " levels");
     }
 
-    node_t scalar(fy_node* n, const std::string& path) const
+    static bool isPlain(const yaml_event_t& e)
     {
-        const std::string s = text(n, path);
+        return e.data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
+    }
+    static std::string text(const yaml_event_t& e)
+    {
+        return std::string(reinterpret_cast<const char*>(e.data.scalar.value),
+                           e.data.scalar.length);
+    }
+
+    node_t scalar(const yaml_event_t& e, const std::string& path, const TextPos& keyPos) const
+    {
+        const std::string s = text(e);
         node_t out;
+        if (isPlain(e) && s.empty())  // nothing at all after the key, e.g. "a:" (not "a: ~")
+        {
+            if (path.empty()) return out;  // an empty document
+            fail(keyPos, path, "no value (write ~ for the default)");
+        }
         // tag:yaml.org,2002:null (only plain: a quoted 'null' is the text null).
-        if (fy_node_get_style(n) == FYNS_PLAIN &&
-            (s == "~" || s == "null" || s == "Null" || s == "NULL"))
+        if (isPlain(e) && (s == "~" || s == "null" || s == "Null" || s == "NULL"))
             out.d.emplace<mrpt::containers::yaml::scalar_t>();
         else
             out = node_t(s);
-        setMarks(out, posOf(n));
+        setMarks(out, posOf(e.start_mark));
         return out;
     }
 
@@ -220,23 +241,24 @@ class TreeBuilder
         n.marks.column = p.column - 1;
     }
 
-    node_t mapping(fy_node* n, const std::string& path) const
+    node_t mapping(const std::string& path, int depth)
     {
         node_t out;
         auto& map = out.d.emplace<mrpt::containers::yaml::map_t>();
         std::map<std::string, TextPos> seen;  // key -> where it first appeared
-        void* it = nullptr;
-        while (fy_node_pair* kv = fy_node_mapping_iterate(n, &it))
+        for (;;)
         {
-            fy_node* key = fy_node_pair_key(kv);
-            fy_node* value = fy_node_pair_value(kv);
-            if (fy_node_is_null(key)) fail(posOf(value), path, "a mapping key is empty");
-            if (fy_node_get_type(key) != FYNT_SCALAR)
-                fail(posOf(key), path,
+            const yaml_event_t& key = events_.next();
+            if (key.type == YAML_MAPPING_END_EVENT) break;
+            const TextPos kp = posOf(key.start_mark);
+            if (key.type == YAML_ALIAS_EVENT)
+                fail(kp, path, "aliases (*name) are not supported in parameter files");
+            if (key.type != YAML_SCALAR_EVENT)
+                fail(kp, path,
                      std::string("a mapping key must be a scalar, not a ") +
-                         (fy_node_get_type(key) == FYNT_SEQUENCE ? "sequence" : "map"));
-            const std::string name = text(key, path);
-            const TextPos kp = posOf(key);
+                         (key.type == YAML_SEQUENCE_START_EVENT ? "sequence" : "map"));
+            const std::string name = text(key);
+            if (name.empty() && isPlain(key)) fail(kp, path, "a mapping key is empty");
             const std::string sub = path.empty() ? name : path + "." + name;
             const auto [first, fresh] = seen.emplace(name, kp);
             if (!fresh)
@@ -245,30 +267,40 @@ class TreeBuilder
                          " and again line " + std::to_string(kp.line) + ")");
             node_t k(name);
             setMarks(k, kp);
-            map.emplace(std::move(k), convert(value, sub, kp));
+            node_t value = convert(events_.next(), sub, kp, depth + 1);
+            map.emplace(std::move(k), std::move(value));
         }
         return out;
     }
 
+    EventStream& events_;
     const std::string& origin_;
 };
 
 /// Throws "<origin>:LINE:COL: malformed YAML: invalid UTF-8" at the first byte that does not
-/// start a well-formed UTF-8 sequence (libfyaml 0.7.12 reads "a: \xb1" as "a:" without a value).
+/// start a well-formed UTF-8 sequence (RFC 3629, table 3-7 of the Unicode standard: no overlong
+/// forms, no surrogates, nothing above U+10FFFF). The position is the
+/// byte's own (libyaml reports the offset of the whole stream; libfyaml 0.7.12, used before, looped
+/// forever on a surrogate inside an unknown directive).
 void checkUtf8(const std::string& text, const std::string& origin)
 {
     int line = 1, column = 1;
     for (std::size_t i = 0; i < text.size(); column++)
     {
-        const auto c = static_cast<unsigned char>(text[i]);
+        const auto byte = [&](std::size_t k)
+        { return i + k < text.size() ? static_cast<unsigned char>(text[i + k]) : 0; };
+        const unsigned char c = byte(0);
         const std::size_t n = c < 0x80                 ? 1
                               : c >= 0xC2 && c <= 0xDF ? 2
                               : c >= 0xE0 && c <= 0xEF ? 3
                               : c >= 0xF0 && c <= 0xF4 ? 4
                                                        : 0;
-        bool ok = n > 0 && i + n <= text.size();
-        for (std::size_t k = 1; ok && k < n; k++)
-            ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+        // The second byte's range depends on the first: E0 A0..BF (no overlong), ED 80..9F (no
+        // surrogates), F0 90..BF (no overlong), F4 80..8F (<= U+10FFFF); else 80..BF.
+        const unsigned char lo = c == 0xE0 ? 0xA0 : c == 0xF0 ? 0x90 : 0x80;
+        const unsigned char hi = c == 0xED ? 0x9F : c == 0xF4 ? 0x8F : 0xBF;
+        bool ok = n > 0 && i + n <= text.size() && (n == 1 || (byte(1) >= lo && byte(1) <= hi));
+        for (std::size_t k = 2; ok && k < n; k++) ok = (byte(k) & 0xC0) == 0x80;
         if (!ok) throw Error(at(origin, {line, column}) + ": malformed YAML: invalid UTF-8");
         if (c == '\n')
         {
@@ -279,46 +311,28 @@ void checkUtf8(const std::string& text, const std::string& origin)
     }
 }
 
-struct ParserDeleter
-{
-    void operator()(fy_parser* p) const { fy_parser_destroy(p); }
-};
-struct DocumentDeleter
-{
-    fy_parser* parser;
-    void operator()(fy_document* d) const { fy_parse_document_destroy(parser, d); }
-};
-using Document = std::unique_ptr<fy_document, DocumentDeleter>;
 }  // namespace
 
 mrpt::containers::yaml parseYamlText(const std::string& text, const std::string& origin)
 {
     checkUtf8(text, origin);
-    ParseDiagnostics diag;
-    if (!diag.get()) throw Error(origin + ": cannot create the YAML parser diagnostics");
-    fy_parse_cfg cfg{};
-    cfg.search_path = "";
-    // Duplicated keys are allowed through libfyaml (which would reject them naming neither the key
-    // nor its first line) and rejected by TreeBuilder with both lines. Aliases are not resolved
-    // (TreeBuilder rejects them).
-    cfg.flags = static_cast<fy_parse_cfg_flags>(FYPCF_QUIET | FYPCF_ALLOW_DUPLICATE_KEYS);
-    cfg.diag = diag.get();
-    std::unique_ptr<fy_parser, ParserDeleter> parser(fy_parser_create(&cfg));
-    if (!parser || fy_parser_set_string(parser.get(), text.data(), text.size()) != 0)
-        throw Error(origin + ": cannot start the YAML parser");
-    const DocumentDeleter destroy{parser.get()};
-    const Document doc(fy_parse_load_document(parser.get()), destroy);
-    diag.throwFirstError(origin);
+    EventStream events(text, origin);
     mrpt::containers::yaml y;
-    if (!doc) return y;  // no document at all: empty or comments only
+    if (events.next().type != YAML_STREAM_START_EVENT)
+        throw Error(origin + ": malformed YAML: no stream start");
+    const yaml_event_t* e = &events.next();
+    if (e->type == YAML_STREAM_END_EVENT) return y;  // no document at all: empty or comments only
+    if (e->type != YAML_DOCUMENT_START_EVENT)
+        throw Error(at(origin, posOf(e->start_mark)) + ": malformed YAML: no document start");
+    TreeBuilder builder(events);
+    y.node() = builder.convert(events.next(), "", {}, 0);
+    if (events.next().type != YAML_DOCUMENT_END_EVENT)
+        throw Error(origin + ": malformed YAML: no document end");
     // MRPT's loader read the first document of "a: 1 --- b: 2" and dropped the rest silently.
-    const Document second(fy_parse_load_document(parser.get()), destroy);
-    diag.throwFirstError(origin);
-    if (second)
-        throw Error(at(origin, posOf(fy_document_state_start_mark(
-                                   fy_document_get_document_state(second.get())))) +
+    e = &events.next();
+    if (e->type == YAML_DOCUMENT_START_EVENT)
+        throw Error(at(origin, posOf(e->start_mark)) +
                     ": malformed YAML: a second document ('---'): a parameter file holds one");
-    y.node() = TreeBuilder(origin).convert(fy_document_root(doc.get()), "", {});
     return y;
 }
 

@@ -1,0 +1,3 @@
+odometry:
+  threads: 1
+%xí €
