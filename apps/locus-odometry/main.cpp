@@ -1,6 +1,7 @@
 // locus-odometry: batch LOCUS 2.0 lidar odometry over a rawlog.
 //   locus-odometry --rawlog IN.rawlog --params P.yaml --out-tum OUT.tum [--out-stats OUT.csv]
-//                  [--out-map OUT.ply] [--threads N] [--quiet]
+//                  [--out-map OUT.ply] [--out-simplemap F.simplemap] [--out-rawlog F.rawlog]
+//                  [--out-global-map F.ply|F.mm] [--threads N] [--quiet]
 // Streams the rawlog (constant memory), writes the trajectory and stats incrementally (flushed per
 // scan, so an interrupted run keeps every processed scan), and prints a summary. SIGINT/SIGTERM
 // stop the run cleanly after the current scan. Bad input: one line "error: <file/key>: <problem>",
@@ -54,6 +55,34 @@ int run(int argc, char** argv)
                                           "OUT.csv", cmd);
     TCLAP::ValueArg<std::string> mapArg("", "out-map", "final local map (PLY with normals)", false,
                                         "", "OUT.ply", cmd);
+    TCLAP::ValueArg<std::string> simplemapArg(
+        "", "out-simplemap",
+        "keyframes as an MRPT simplemap (pose PDF + body-frame cloud each; observations2map "
+        "reads it)",
+        false, "", "F.simplemap", cmd);
+    TCLAP::ValueArg<std::string> simplemapObsArg(
+        "", "simplemap-obs",
+        "observation type of the simplemap's clouds: range3d (CObservation3DRangeScan, what MRPT "
+        "2.5's maps insert at the right pose) or pointcloud (CObservationPointCloud, for MOLA)",
+        false, "range3d", "range3d|pointcloud", cmd);
+    TCLAP::ValueArg<std::string> outRawlogArg(
+        "", "out-rawlog",
+        "the input stream with a CObservationRobotPose (pose + covariance) after each posed scan",
+        false, "", "F.rawlog", cmd);
+    TCLAP::ValueArg<std::string> poseLabelArg("", "pose-label",
+                                              "sensor label of the poses in --out-rawlog", false,
+                                              "LOCUS_POSE", "LABEL", cmd);
+    TCLAP::ValueArg<std::string> globalMapArg(
+        "", "out-global-map",
+        "the whole run's map (keyframes on a voxel grid, bounded memory): .ply or .mm (MRPT "
+        "serialized CSimplePointsMap)",
+        false, "", "F.ply|F.mm", cmd);
+    TCLAP::ValueArg<double> globalResArg(
+        "", "global-map-resolution", "voxel edge of --out-global-map (m)", false, 0.2, "M", cmd);
+    TCLAP::ValueArg<int> globalMaxArg(
+        "", "global-map-max-points",
+        "memory bound of --out-global-map: past it the voxel edge doubles", false, 4000000, "N",
+        cmd);
     TCLAP::ValueArg<int> threadsArg("", "threads", "worker threads (overrides the params file)",
                                     false, 0, "N", cmd);
     TCLAP::SwitchArg quietArg("", "quiet", "no progress bar", cmd);
@@ -81,11 +110,35 @@ int run(int argc, char** argv)
             throw locus::Error("--threads: must be in [1, 64]");
         params.threads = threadsArg.getValue();
     }
+    locus::MrptOutputOptions mo;
+    mo.simplemap = simplemapArg.getValue();
+    if (simplemapObsArg.getValue() == "pointcloud")
+        mo.keyframeObservation = locus::KeyframeObservation::PointCloud;
+    else if (simplemapObsArg.getValue() != "range3d")
+        throw locus::Error("--simplemap-obs: '" + simplemapObsArg.getValue() +
+                           "': use range3d or pointcloud");
+    mo.rawlog = outRawlogArg.getValue();
+    mo.poseLabel = poseLabelArg.getValue();
+    if (mo.poseLabel.empty()) throw locus::Error("--pose-label: must not be empty");
+    mo.globalMap = globalMapArg.getValue();
+    mo.globalMapParams.resolution = globalResArg.getValue();
+    if (globalMaxArg.getValue() < 1000)
+        throw locus::Error("--global-map-max-points: must be >= 1000");
+    mo.globalMapParams.max_points = std::size_t(globalMaxArg.getValue());
+    try
+    {
+        mo.globalMapParams.validate();
+    }
+    catch (const locus::Error& e)
+    {
+        throw locus::Error(std::string("--global-map-resolution: ") + e.what());
+    }
     locus::RawlogReader reader(rawlogArg.getValue());
     locus::TumWriter tum(tumArg.getValue());
     std::unique_ptr<locus::StatsCsvWriter> stats;
     if (statsArg.isSet()) stats = std::make_unique<locus::StatsCsvWriter>(statsArg.getValue());
     locus::LidarOdometry odom(params);
+    locus::MrptRunOutputs mrptOut(mo);
     std::unique_ptr<locus::SnapshotTimeLapse> timeLapse;
     if (snapEveryArg.isSet())
     {
@@ -113,7 +166,11 @@ int run(int argc, char** argv)
         const std::size_t skippedBefore = odom.scansSkipped();
         bool posed;
         if (reader.next(obs))
+        {
+            if (mrptOut.isOwnPose(*obs)) continue;
+            mrptOut.onInput(obs);
             posed = odom.process(obs);
+        }
         else
         {
             endOfStream = true;  // a multi-lidar cycle may still be waiting for its lidars
@@ -128,6 +185,7 @@ int run(int argc, char** argv)
         if (posed)
         {
             tum.write(odom.currentPose());
+            mrptOut.onPosed(odom, st);
             ms.push_back(st.msTotal);
             if (keepRun) trajectory.push_back(odom.currentPose());
             if (timeLapse && timeLapse->due(clouds))
@@ -165,6 +223,7 @@ int run(int argc, char** argv)
         odom.localMap().exportPoints(map);
         locus::writePlyWithNormals(mapArg.getValue(), map);
     }
+    const std::vector<std::string> mrptFiles = mrptOut.finish();
     const double mean = locus::mean(ms);
     std::printf("scans: %zu processed, %zu skipped\n", odom.scansProcessed(), odom.scansSkipped());
     std::printf("ms per scan: mean %.2f  p95 %.2f  max %.2f\n", mean, locus::percentile(ms, 0.95),
@@ -209,6 +268,7 @@ int run(int argc, char** argv)
     std::printf("trajectory: %s\n", tumArg.getValue().c_str());
     if (statsArg.isSet()) std::printf("stats: %s\n", statsArg.getValue().c_str());
     if (mapArg.isSet()) std::printf("map: %s\n", mapArg.getValue().c_str());
+    for (const auto& line : mrptFiles) std::printf("%s\n", line.c_str());
     return gStop ? 130 : 0;
 }
 }  // namespace

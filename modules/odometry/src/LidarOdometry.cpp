@@ -231,4 +231,13 @@ PointCloud LidarOdometry::lastScan() const
     return matcher_.previousScan();
 }
 
+PointCloud LidarOdometry::lastScanAtStamp() const
+{
+    std::lock_guard<std::mutex> lk(mtx_);
+    const Eigen::Isometry3d T_stamp_ref = T_ref_stamp_.inverse();
+    PointCloud out;
+    transformCloud(matcher_.previousScan(), T_stamp_ref.rotation(), T_stamp_ref.translation(), out);
+    return out;
+}
+
 }  // namespace locus

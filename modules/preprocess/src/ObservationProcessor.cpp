@@ -155,22 +155,6 @@ bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointClou
     return true;
 }
 
-std::string oneLine(const std::string& msg)
-{
-    std::istringstream in(msg);
-    std::string line, first;
-    while (std::getline(in, line))
-    {
-        if (line.rfind("Message:", 0) == 0)
-        {
-            const auto b = line.find_first_not_of(' ', 8);
-            return b == std::string::npos ? std::string() : line.substr(b);
-        }
-        if (first.empty() && !line.empty() && line.rfind("====", 0) != 0) first = line;
-    }
-    return first;
-}
-
 bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
 {
     sensorFrame.clear();

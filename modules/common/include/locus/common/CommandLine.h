@@ -27,23 +27,6 @@ class OneLineErrorOutput : public TCLAP::StdOutput
     }
 };
 
-/// One line from any exception text: MRPT exceptions carry a multi-line banner and backtrace, of
-/// which the "Message:" line is kept; otherwise the lines are joined.
-inline std::string oneLine(const std::string& what)
-{
-    std::string m = what;
-    const auto k = m.find("Message:");
-    if (k != std::string::npos)
-    {
-        m = m.substr(k + 8);
-        m = m.substr(0, m.find('\n'));
-    }
-    for (char& c : m)
-        if (c == '\n' || c == '\r') c = ' ';
-    const auto b = m.find_first_not_of(' ');
-    return b == std::string::npos ? std::string() : m.substr(b);
-}
-
 /// The body of every app's main(): runs `run` and turns any exception into ONE line on stderr,
 /// "error: <message>" (locus::Error messages name the file or key), with exit code 1.
 template <class Run>

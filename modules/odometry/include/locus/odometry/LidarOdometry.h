@@ -63,6 +63,9 @@ class LidarOdometry
     /// The last registered scan in the body frame (with normals), at the middle of its sweep when
     /// it was de-skewed (Scan::referenceOffset).
     PointCloud lastScan() const;
+    /// The same cloud in the body frame at the scan's stamp: the frame currentPose() places (what
+    /// a keyframe of the whole-run map or of a simplemap holds).
+    PointCloud lastScanAtStamp() const;
 
    private:
     using Clock = std::chrono::steady_clock;
