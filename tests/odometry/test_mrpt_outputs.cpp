@@ -219,6 +219,7 @@ TEST(MrptOutputs, GlobalMapAsMrptPointsMapStaysWithinItsBound)
     ASSERT_EQ(r.status, 0) << r.out;
     const locus::PointCloud fine = locus::loadPointsMapFile(dir + "/g.mm");
     EXPECT_GT(fine.size(), 5000u);
+    EXPECT_EQ(locus::readCloud(dir + "/g.mm").size(), fine.size());  // what locus-snapshot reads
     EXPECT_NE(r.out.find("global map: " + dir + "/g.mm (" + std::to_string(fine.size()) +
                          " points, voxel 0.2 m)"),
               std::string::npos)

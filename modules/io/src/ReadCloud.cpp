@@ -1,5 +1,6 @@
 // Format dispatch for the scan readers.
 #include <locus/common/Error.h>
+#include <locus/io/PointsMapConversion.h>
 #include <locus/io/ScanReaders.h>
 
 #include <algorithm>
@@ -21,7 +22,7 @@ std::string lowerExtension(const std::string& path)
 
 bool isCloudFormat(const std::string& f)
 {
-    return f == "bin" || f == "bin3" || f == "pcd" || f == "ply" || f == "auto";
+    return f == "bin" || f == "bin3" || f == "pcd" || f == "ply" || f == "mm" || f == "auto";
 }
 
 std::string cloudFormatExtension(const std::string& f)
@@ -29,7 +30,8 @@ std::string cloudFormatExtension(const std::string& f)
     if (f == "bin" || f == "bin3") return ".bin";
     if (f == "pcd") return ".pcd";
     if (f == "ply") return ".ply";
-    throw Error("format '" + f + "': no single extension (expected bin, bin3, pcd or ply)");
+    if (f == "mm") return ".mm";
+    throw Error("format '" + f + "': no single extension (expected bin, bin3, pcd, ply or mm)");
 }
 
 void readCloud(const std::string& path, const std::string& format, PointCloud& out,
@@ -45,9 +47,11 @@ void readCloud(const std::string& path, const std::string& format, PointCloud& o
             f = "pcd";
         else if (ext == ".ply")
             f = "ply";
+        else if (ext == ".mm")
+            f = "mm";
         else
             throw Error(path + ": cannot tell the scan format from the extension '" + ext +
-                        "' (expected .bin, .pcd or .ply)");
+                        "' (expected .bin, .pcd, .ply or .mm)");
     }
     if (f == "bin")
         readKittiBin(path, out, stats);
@@ -57,6 +61,8 @@ void readCloud(const std::string& path, const std::string& format, PointCloud& o
         readPcd(path, out, stats);
     else if (f == "ply")
         readPly(path, out, stats);
+    else if (f == "mm")
+        out = loadPointsMapFile(path);
     else
         throw Error(path + ": unknown scan format '" + format +
                     "' (expected bin, bin3, pcd, ply or auto)");

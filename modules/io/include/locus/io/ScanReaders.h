@@ -38,16 +38,17 @@ PointCloud readPcd(const std::string& path, ReadStats* stats = nullptr);
 void readPly(const std::string& path, PointCloud& out, ReadStats* stats = nullptr);
 PointCloud readPly(const std::string& path, ReadStats* stats = nullptr);
 
-/// Dispatches on `format`: "bin" (KITTI), "bin3", "pcd", "ply", or "auto" (by the file extension:
-/// .bin = KITTI, .pcd, .ply). An unknown format throws locus::Error.
+/// Dispatches on `format`: "bin" (KITTI), "bin3", "pcd", "ply", "mm" (MRPT serialized points map,
+/// loadPointsMapFile) or "auto" (by the file extension: .bin = KITTI, .pcd, .ply, .mm). An unknown
+/// format throws locus::Error.
 void readCloud(const std::string& path, const std::string& format, PointCloud& out,
                ReadStats* stats = nullptr);
 PointCloud readCloud(const std::string& path, const std::string& format = "auto",
                      ReadStats* stats = nullptr);
 
-/// True for "bin", "bin3", "pcd", "ply" and "auto".
+/// True for "bin", "bin3", "pcd", "ply", "mm" and "auto".
 bool isCloudFormat(const std::string& format);
-/// The file extension (lower case, with the dot) of a format: ".bin", ".pcd" or ".ply".
+/// The file extension (lower case, with the dot) of a format: ".bin", ".pcd", ".ply" or ".mm".
 /// Throws locus::Error for "auto" or an unknown format.
 std::string cloudFormatExtension(const std::string& format);
 
