@@ -10,6 +10,7 @@
 #include <locus/common/Error.h>
 #include <locus/common/Statistics.h>
 #include <locus/common/Timing.h>
+#include <locus/io/ActionOdometry.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <locus/viz/RunReport.h>
@@ -25,6 +26,7 @@
 #include <sstream>
 #include <vector>
 
+#include "InputSelection.h"
 #include "RunOutputs.h"
 
 namespace
@@ -83,6 +85,17 @@ int run(int argc, char** argv)
         "", "global-map-max-points",
         "memory bound of --out-global-map: past it the voxel edge doubles", false, 4000000, "N",
         cmd);
+    TCLAP::ValueArg<std::string> labelArg(
+        "", "sensor-label",
+        "process only the lidar / range-scan observations whose sensor label matches this "
+        "regular expression (whole label; other sensors always pass)",
+        false, "", "REGEX", cmd);
+    TCLAP::ValueArg<int> skipArg("", "skip-first-n",
+                                 "drop the first N lidar observations (after --sensor-label)",
+                                 false, 0, "N", cmd);
+    TCLAP::ValueArg<int> onlyArg("", "only-first-n",
+                                 "then process at most N lidar observations and stop", false, 0,
+                                 "N", cmd);
     TCLAP::ValueArg<int> threadsArg("", "threads", "worker threads (overrides the params file)",
                                     false, 0, "N", cmd);
     TCLAP::SwitchArg quietArg("", "quiet", "no progress bar", cmd);
@@ -133,6 +146,11 @@ int run(int argc, char** argv)
     {
         throw locus::Error(std::string("--global-map-resolution: ") + e.what());
     }
+    if (skipArg.getValue() < 0) throw locus::Error("--skip-first-n: must be >= 0");
+    if (onlyArg.getValue() < 0) throw locus::Error("--only-first-n: must be >= 0");
+    locus::InputSelection selection(
+        {labelArg.getValue(), std::size_t(skipArg.getValue()), std::size_t(onlyArg.getValue())});
+    locus::ActionOdometry actionOdometry;
     locus::RawlogReader reader(rawlogArg.getValue());
     locus::TumWriter tum(tumArg.getValue());
     std::unique_ptr<locus::StatsCsvWriter> stats;
@@ -165,10 +183,15 @@ int run(int argc, char** argv)
     {
         const std::size_t skippedBefore = odom.scansSkipped();
         bool posed;
-        if (reader.next(obs))
+        const bool more = reader.next(obs);
+        const auto verdict = more ? selection.classify(*obs) : locus::InputSelection::Verdict::Stop;
+        if (verdict != locus::InputSelection::Verdict::Stop)
         {
             if (mrptOut.isOwnPose(*obs)) continue;
             mrptOut.onInput(obs);
+            // Odometry of the sensory-frame layout (actions) goes in before the frame's scans.
+            if (const auto od = actionOdometry.update(reader.lastActions(), *obs)) odom.process(od);
+            if (verdict == locus::InputSelection::Verdict::Drop) continue;
             posed = odom.process(obs);
         }
         else
@@ -206,9 +229,17 @@ int run(int argc, char** argv)
         }
     }
     const double wall = locus::msSince(wall0) / 1e3;
+    if (actionOdometry.count() > 0)
+        std::printf("odometry: %zu increments from the rawlog's actions\n", actionOdometry.count());
+    if (selection.droppedByLabel() > 0)
+        std::printf("input: %zu scans of other labels than '%s' not processed\n",
+                    selection.droppedByLabel(), labelArg.getValue().c_str());
     if (!gStop && clouds == 0)
-        throw locus::Error(rawlogArg.getValue() + ": no point-cloud observation in " +
-                           std::to_string(reader.observationsRead()) + " observations");
+        throw locus::Error(rawlogArg.getValue() + ": no point-cloud observation" +
+                           (labelArg.getValue().empty()
+                                ? std::string()
+                                : " labelled like --sensor-label '" + labelArg.getValue() + "'") +
+                           " in " + std::to_string(reader.observationsRead()) + " observations");
     const double cpu = (locus::processCpuMs() - cpu0) / 1e3;
     if (!quiet) std::fprintf(stderr, "\n");
     if (gStop)

@@ -175,6 +175,14 @@ ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& par
 {
 }
 
+bool ObservationProcessor::carriesPoints(const mrpt::obs::CObservation& obs)
+{
+    return dynamic_cast<const mrpt::obs::CObservationPointCloud*>(&obs) ||
+           dynamic_cast<const mrpt::obs::CObservationVelodyneScan*>(&obs) ||
+           dynamic_cast<const mrpt::obs::CObservation3DRangeScan*>(&obs) ||
+           dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs);
+}
+
 bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,
                                                PointCloud& sensorFrame)
 {

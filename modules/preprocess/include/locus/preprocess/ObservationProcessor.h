@@ -83,6 +83,9 @@ class ObservationProcessor
     /// filtering besides what the driver does). Returns false if the type carries no points.
     /// Thread-safe (per-thread scratch buffers).
     static bool extractSensorPoints(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame);
+    /// True if `obs` is of a type this class extracts points from (a lidar or range scan),
+    /// without reading any point.
+    static bool carriesPoints(const mrpt::obs::CObservation& obs);
 
     const PreprocessStats& lastStats() const { return stats_; }
     const ObservationProcessorParams& params() const { return params_; }

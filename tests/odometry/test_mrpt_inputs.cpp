@@ -1,0 +1,157 @@
+// MRPT inputs of locus-odometry: odometry stored as sensory-frame actions, and the input selection
+// options (--sensor-label, --skip-first-n, --only-first-n).
+#include <gtest/gtest.h>
+#include <locus/common/Trajectory.h>
+#include <locus/io/RawlogReader.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement3D.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/serialization/CArchive.h>
+#include <mrpt/system/datetime.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "locus_test_data.h"
+
+namespace
+{
+struct Run
+{
+    int status = -1;
+    std::string out;
+};
+Run runCmd(const std::string& cmd)
+{
+    Run r;
+    std::FILE* p = popen((cmd + " 2>&1 </dev/null").c_str(), "r");
+    std::array<char, 4096> buf{};
+    while (p && std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+    r.status = p ? pclose(p) : -1;
+    if (WIFEXITED(r.status)) r.status = WEXITSTATUS(r.status);
+    return r;
+}
+
+Run odometry(const std::string& rawlog, const std::string& args)
+{
+    return runCmd(locus::test::binPath("locus-odometry") + " --rawlog " + rawlog + " --params " +
+                  locus::test::sourcePath("params/default.yaml") + " --quiet " + args);
+}
+
+mrpt::poses::CPose3D toCPose3D(const Eigen::Isometry3d& T)
+{
+    mrpt::math::CMatrixDouble44 m;
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) m(r, c) = T.matrix()(r, c);
+    return mrpt::poses::CPose3D(m);
+}
+
+/// The prior column of a stats CSV, row by row.
+std::vector<std::string> priorColumn(const std::string& csv)
+{
+    std::ifstream in(csv);
+    std::string header, line;
+    std::getline(in, header);
+    std::size_t col = 0;
+    {
+        std::istringstream h(header);
+        std::string name;
+        while (std::getline(h, name, ',') && name != "prior") col++;
+    }
+    std::vector<std::string> out;
+    while (std::getline(in, line))
+    {
+        std::istringstream row(line);
+        std::string cell;
+        for (std::size_t k = 0; k <= col && std::getline(row, cell, ','); k++)
+        {
+        }
+        out.push_back(cell);
+    }
+    return out;
+}
+}  // namespace
+
+TEST(MrptInputs, OdometryStoredAsSensoryFrameActionsIsThePrior)
+{
+    // The sample's 30 real OS0 scans rewritten in the action / sensory-frame layout, each frame
+    // preceded by a CActionRobotMovement3D with the ground-truth motion since the last frame.
+    const auto dir = locus::test::scratchDir("mrpt_actions");
+    const auto gt = locus::readTum(locus::test::sourcePath("sample/balm_os0_indoor_30_gt.tum"));
+    locus::RawlogReader reader(locus::test::sourcePath("sample/balm_os0_indoor_30.rawlog"));
+    {
+        mrpt::io::CFileGZOutputStream f(dir + "/sf.rawlog");
+        auto arch = mrpt::serialization::archiveFrom(f);
+        mrpt::obs::CObservation::Ptr obs;
+        for (std::size_t i = 0; reader.next(obs); i++)
+        {
+            ASSERT_LT(i, gt.size());
+            ASSERT_NEAR(mrpt::Clock::toDouble(obs->timestamp), gt[i].t, 1e-5);
+            mrpt::obs::CActionRobotMovement3D move;
+            move.poseChange.mean =
+                toCPose3D(i == 0 ? Eigen::Isometry3d::Identity() : gt[i - 1].T.inverse() * gt[i].T);
+            move.timestamp = obs->timestamp;
+            mrpt::obs::CActionCollection acts;
+            acts.insert(move);
+            mrpt::obs::CSensoryFrame sf;
+            sf.insert(obs);
+            arch << acts << sf;
+        }
+    }
+    const auto r =
+        odometry(dir + "/sf.rawlog", "--out-tum " + dir + "/o.tum --out-stats " + dir + "/o.csv");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("odometry: 30 increments from the rawlog's actions"), std::string::npos)
+        << r.out;
+    const auto prior = priorColumn(dir + "/o.csv");
+    ASSERT_EQ(prior.size(), 30u);
+    for (std::size_t i = 2; i < prior.size(); i++) EXPECT_EQ(prior[i], "odometry") << i;
+    // Without the actions (the observation-only sample) the prior is constant velocity.
+    const auto plain = odometry(locus::test::sourcePath("sample/balm_os0_indoor_30.rawlog"),
+                                "--out-tum " + dir + "/p.tum --out-stats " + dir + "/p.csv");
+    ASSERT_EQ(plain.status, 0) << plain.out;
+    EXPECT_EQ(plain.out.find("odometry:"), std::string::npos) << plain.out;
+    EXPECT_EQ(priorColumn(dir + "/p.csv")[5], "constant_velocity");
+    // Both track the ground truth (0.8 m, 48 deg in 15 s) to a few centimetres at the end.
+    const auto est = locus::readTum(dir + "/o.tum");
+    ASSERT_EQ(est.size(), 30u);
+    const Eigen::Isometry3d gtEnd = gt.front().T.inverse() * gt.back().T;
+    EXPECT_LT((est.back().T.translation() - gtEnd.translation()).norm(), 0.05);
+}
+
+TEST(MrptInputs, SensorLabelAndFirstNSelectTheScans)
+{
+    const auto dir = locus::test::scratchDir("mrpt_select");
+    const std::string sample = locus::test::sourcePath("sample/balm_os0_indoor_30.rawlog");
+    auto r = odometry(sample, "--out-tum " + dir + "/a.tum --skip-first-n 5 --only-first-n 10");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("scans: 10 processed, 0 skipped"), std::string::npos) << r.out;
+    const auto all = locus::readTum(sample.substr(0, sample.size() - 7) + "_gt.tum");
+    const auto a = locus::readTum(dir + "/a.tum");
+    ASSERT_EQ(a.size(), 10u);
+    EXPECT_NEAR(a.front().t, all[5].t, 1e-5);  // starts at the 6th scan
+    EXPECT_NEAR(a.back().t, all[14].t, 1e-5);
+
+    r = odometry(sample, "--out-tum " + dir + "/b.tum --sensor-label 'li.*r'");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("scans: 30 processed"), std::string::npos) << r.out;
+    // No scan of that label: a named error, not an empty trajectory with exit 0.
+    r = odometry(sample, "--out-tum " + dir + "/c.tum --sensor-label velodyne");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("no point-cloud observation labelled like --sensor-label 'velodyne'"),
+              std::string::npos)
+        << r.out;
+    r = odometry(sample, "--out-tum " + dir + "/c.tum --sensor-label '('");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("error: --sensor-label: '(' is not a regular expression"),
+              std::string::npos)
+        << r.out;
+    r = odometry(sample, "--out-tum " + dir + "/c.tum --skip-first-n -1");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("error: --skip-first-n"), std::string::npos) << r.out;
+}
