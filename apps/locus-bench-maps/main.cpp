@@ -745,7 +745,7 @@ int run(int argc, char** argv)
                                            false, LOCUS_BENCH_DEFAULT_PARAMS, "P.yaml", cmd);
     TCLAP::SwitchArg latencyArg("", "latency-only",
                                 "only the double-buffered k-NN latency during rebuilds", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out("locus-bench-maps --quick --csv maps.csv");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

@@ -299,7 +299,8 @@ int run(int argc, char** argv)
     TCLAP::SwitchArg noCheckArg("", "no-voxel-check", "skip the voxel count check", cmd);
     TCLAP::SwitchArg noSplitArg("", "no-split",
                                 "skip the separate voxel/normals timing pass (for profiling)", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out(
+        "locus-bench-pipeline --threads 1 --n-desired 3000 --datasets udacity");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

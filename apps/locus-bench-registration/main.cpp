@@ -249,7 +249,7 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<std::string> paramsArg(
         "", "params", "odometry params (YAML) for the reference of consecutive scans", false, "",
         "P.yaml", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out("locus-bench-registration --reps 15 --threads 1");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

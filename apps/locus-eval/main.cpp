@@ -71,7 +71,7 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<std::string> plotArg(
         "", "plot", "also write PNG plots (trajectories top-down, APE over time) into DIR", false,
         "", "DIR", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out("locus-eval --gt gt.tum --est run.tum --align se3 --plot eval");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;  // error, or --help / --version done
 

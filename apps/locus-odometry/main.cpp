@@ -112,7 +112,9 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<std::string> gtArg("", "gt",
                                        "reference trajectory (TUM) for the report's APE section",
                                        false, "", "GT.tum", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out(
+        "locus-odometry --rawlog run.rawlog --params params/default.yaml --out-tum run.tum "
+        "--out-stats run.csv --out-global-map run.ply --out-simplemap run.simplemap");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

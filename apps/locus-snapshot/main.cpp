@@ -126,7 +126,8 @@ int run(int argc, char** argv)
                                      false, 0.05, "S", cmd);
     TCLAP::ValueArg<long> maxPointsArg(
         "", "max-points", "draw at most this many points (default 0 = all)", false, 0, "N", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out(
+        "locus-snapshot --map run.ply --traj run.tum:locus --out run.png");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

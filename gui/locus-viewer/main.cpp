@@ -105,7 +105,7 @@ int run(int argc, char** argv)
         "write this file once the last scan is on screen (for scripted screenshots)", false, "",
         "PATH", cmd);
     TCLAP::SwitchArg pausedArg("", "paused", "start paused (space resumes, s steps)", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out("locus-viewer --rawlog run.rawlog --params params/default.yaml");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
     if (!rawlogArg.isSet()) throw locus::Error("--rawlog: missing (the rawlog to run)");

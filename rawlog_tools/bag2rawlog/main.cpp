@@ -41,7 +41,8 @@ int run(int argc, char** argv)
     TCLAP::SwitchArg infoArg("", "info", "list the topics, types and tf_static of the bags", cmd);
     TCLAP::SwitchArg quietArg("q", "quiet", "no progress line", cmd);
     TCLAP::UnlabeledMultiArg<std::string> bagsArg("bags", "input ROS1 bag files", true, "BAG", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out(
+        "bag2rawlog --config robot.yaml --out run.rawlog run_0.bag run_1.bag");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
 

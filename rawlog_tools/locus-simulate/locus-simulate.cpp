@@ -89,7 +89,9 @@ int run(int argc, char** argv)
                                       "L", cmd);
     TCLAP::SwitchArg aQuiet("", "quiet", "No progress output", cmd);
 
-    locus::OneLineErrorOutput output;
+    locus::OneLineErrorOutput output(
+        "locus-simulate --world tunnel --robot husky --length 100 --out tunnel.rawlog --out-gt "
+        "tunnel_gt.tum");
     cmd.setOutput(&output);
     if (!cmd.parse(argc, argv)) return output.failed ? 1 : 0;
 

@@ -29,7 +29,7 @@ int run(int argc, char** argv)
                                         false, "", "FID.yaml", cmd);
     TCLAP::SwitchArg firstArg("", "relative-to-first", "output relative to the first pose", cmd);
     TCLAP::UnlabeledMultiArg<std::string> bagsArg("bags", "ground-truth bag(s)", true, "BAG", cmd);
-    locus::OneLineErrorOutput out;
+    locus::OneLineErrorOutput out("nebula_gt2tum --out gt.tum --relative-to-first husky4_odom.bag");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
     if (fidArg.isSet() && firstArg.getValue())

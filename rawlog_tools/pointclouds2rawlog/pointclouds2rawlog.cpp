@@ -13,6 +13,7 @@
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/poses/CPose3D.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -113,6 +114,12 @@ int run(int argc, char** argv)
     TCLAP::ValueArg<double> aPeriod(
         "", "period", "Scan period in seconds for synthesized times t = i * period (default 0.1)",
         false, 0.1, "S", cmd);
+    TCLAP::ValueArg<double> aStart(
+        "", "start-time",
+        "UNIX time (s) of the first scan for synthesized times t = start + i * period. Default: "
+        "the first scan file's modification time (whole seconds), so the log has a real time "
+        "base rather than 1970",
+        false, 0, "S", cmd);
     TCLAP::ValueArg<std::string> aLabel("", "label", "Observation sensorLabel (default lidar)",
                                         false, "lidar", "NAME", cmd);
     TCLAP::ValueArg<std::string> aSensorPose(
@@ -193,10 +200,29 @@ int run(int argc, char** argv)
         }
         if (!allNs)
         {
+            double start = aStart.getValue();
+            std::string base = "--start-time";
+            if (!aStart.isSet())
+            {
+                std::error_code ec;
+                const auto mtime = std::filesystem::last_write_time(files.front(), ec);
+                if (ec)
+                    throw locus::Error(files.front() + ": cannot read its modification time (" +
+                                       ec.message() + "): give --start-time");
+                const auto sys = std::chrono::time_point_cast<std::chrono::seconds>(
+                    mtime - std::filesystem::file_time_type::clock::now() +
+                    std::chrono::system_clock::now());
+                start = static_cast<double>(sys.time_since_epoch().count());
+                base = "the first file's modification time";
+            }
+            if (!(start >= 0) || !std::isfinite(start))
+                throw locus::Error("--start-time: must be a UNIX time >= 0");
             times.clear();
             for (std::size_t i = 0; i < files.size(); i++)
-                times.push_back(period * static_cast<double>(i));
-            timeSource = "i * period";
+                times.push_back(start + period * static_cast<double>(i));
+            char buf[96];
+            std::snprintf(buf, sizeof(buf), "%.0f", start);
+            timeSource = "start + i * period, start " + std::string(buf) + " (" + base + ")";
         }
         else
             timeSource = "file names (ns)";

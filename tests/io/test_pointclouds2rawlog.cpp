@@ -142,15 +142,33 @@ TEST(IoPointclouds2Rawlog, NanosecondNamesFirstAndMaxScans)
         writeFile(
             dir2 + "/" + n + ".pcd",
             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n");
-    const auto r3 =
-        runTool("--input " + dir2 + " --format pcd --out " + dir2 + "/o.rawlog --period 0.25");
+    const auto r3 = runTool("--input " + dir2 + " --format pcd --out " + dir2 +
+                            "/o.rawlog --period 0.25 --start-time 1700000000.5");
     ASSERT_EQ(r3.exitCode, 0) << r3.output;
     locus::RawlogReader rp(dir2 + "/o.rawlog");
     for (int k = 0; k < 3; k++)
     {
         ASSERT_TRUE(rp.next(o));
-        EXPECT_NEAR(mrpt::Clock::toDouble(o->timestamp), 0.25 * k, 1e-6);
+        EXPECT_NEAR(mrpt::Clock::toDouble(o->timestamp), 1700000000.5 + 0.25 * k, 1e-6);
     }
+    // Without --start-time the first file's modification time (not 1970, where rawlog-edit
+    // --info would report 0.1 s).
+    const auto r4 =
+        runTool("--input " + dir2 + " --format pcd --out " + dir2 + "/m.rawlog --period 0.25");
+    ASSERT_EQ(r4.exitCode, 0) << r4.output;
+    EXPECT_NE(r4.output.find("(the first file's modification time)"), std::string::npos)
+        << r4.output;
+    locus::RawlogReader rm(dir2 + "/m.rawlog");
+    ASSERT_TRUE(rm.next(o));
+    const double now = mrpt::Clock::toDouble(mrpt::Clock::now());
+    EXPECT_NEAR(mrpt::Clock::toDouble(o->timestamp), now, 600.0);  // written a moment ago
+    EXPECT_EQ(std::fmod(mrpt::Clock::toDouble(o->timestamp), 1.0), 0.0);
+    ASSERT_TRUE(rm.next(o));
+    EXPECT_NEAR(std::fmod(mrpt::Clock::toDouble(o->timestamp), 1.0), 0.25, 1e-6);
+    const auto bad =
+        runTool("--input " + dir2 + " --format pcd --out " + dir2 + "/x.rawlog --start-time -5");
+    EXPECT_NE(bad.exitCode, 0);
+    EXPECT_NE(bad.output.find("--start-time"), std::string::npos) << bad.output;
 }
 
 TEST(IoPointclouds2Rawlog, BadInputsExitNonZeroNamingTheFile)

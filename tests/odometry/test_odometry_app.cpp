@@ -104,6 +104,10 @@ TEST(OdometryApp, BadInputGivesOneLineErrorNamingIt)
     r = runCmd(exe + " --params " + dir + "/bad.yaml");
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.out.find("error: command line"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("(missing: --rawlog, --out-tum)"), std::string::npos) << r.out;
+    r = runCmd(exe + " --help");
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.out.find("Example:\n   locus-odometry --rawlog "), std::string::npos) << r.out;
 }
 
 TEST(OdometryApp, InterruptedRunKeepsEveryProcessedScan)

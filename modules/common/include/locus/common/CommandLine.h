@@ -9,13 +9,17 @@
 namespace locus
 {
 /// TCLAP output that reports a command-line error as one "error: command line: ..." line on stderr
-/// (the full usage stays on --help). MRPT's TCLAP copy has no setExceptionHandling(), and parse()
-/// returns false after failure() instead of exiting.
+/// (the full usage stays on --help), naming the missing arguments when required ones are missing
+/// (TCLAP only says "One or more required arguments missing!"), and ends --help with an example
+/// line. MRPT's TCLAP copy has no setExceptionHandling(), and parse() returns false after
+/// failure() instead of exiting.
 class OneLineErrorOutput : public TCLAP::StdOutput
 {
    public:
+    explicit OneLineErrorOutput(std::string example = "") : example_(std::move(example)) {}
+
     bool failed = false;
-    void failure(TCLAP::CmdLineInterface&, TCLAP::ArgException& e) override
+    void failure(TCLAP::CmdLineInterface& c, TCLAP::ArgException& e) override
     {
         failed = true;
         std::string where = e.argId();
@@ -23,8 +27,22 @@ class OneLineErrorOutput : public TCLAP::StdOutput
         if (where.rfind(prefix, 0) == 0) where = where.substr(prefix.size());
         std::cerr << "error: command line: " << e.error();
         if (where != " ") std::cerr << " " << where;
+        std::string missing;
+        const auto& args = c.getArgList();  // TCLAP adds each argument at the front
+        for (auto it = args.rbegin(); it != args.rend(); ++it)
+            if ((*it)->isRequired() && !(*it)->isSet())
+                missing += (missing.empty() ? "" : ", ") + std::string("--") + (*it)->getName();
+        if (!missing.empty()) std::cerr << " (missing: " << missing << ")";
         std::cerr << "\n";
     }
+    void usage(TCLAP::CmdLineInterface& c) override
+    {
+        TCLAP::StdOutput::usage(c);
+        if (!example_.empty()) std::cout << "Example:\n   " << example_ << "\n\n";
+    }
+
+   private:
+    std::string example_;
 };
 
 /// The body of every app's main(): runs `run` and turns any exception into ONE line on stderr,
