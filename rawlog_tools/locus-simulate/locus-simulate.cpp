@@ -1,7 +1,8 @@
 // locus-simulate: a synthetic SubT run with exact ground truth.
 //   locus-simulate --world tunnel|cave|urban --robot husky|spot --length M --out FILE.rawlog
 //                  --out-gt FILE.tum [--seed N] [--speed M/S] [--yaw-rate-deg S]
-//                  [--dropout LABEL:START:DURATION]... [--lidar-format velodyne|pointcloud]
+//                  [--dropout LABEL:START:DURATION]... [--lidar-format
+//                  velodyne|pointcloud|rotating]
 //                  [--range-noise S] [--featureless-length M [--feature-length M]] ...
 // Observations are streamed in timestamp order to an observation-only gzip rawlog; the TUM file
 // holds the base_link pose at every lidar sweep timestamp (= sweep start). Same arguments, same
@@ -61,8 +62,9 @@ int run(int argc, char** argv)
         "", "lidar-format",
         "velodyne (default): CObservationVelodyneScan with VLP-16 data packets, per-point time "
         "from generatePointCloud(); pointcloud: CObservationPointCloud of a CColouredPointsMap "
-        "with R = intensity/255, G = point time (s after the observation), B = ring/15",
-        false, "velodyne", "velodyne|pointcloud", cmd);
+        "with R = intensity/255, G = point time (s after the observation), B = ring/15; "
+        "rotating: CObservationRotatingScan by MRPT's fromVelodyne()",
+        false, "velodyne", "velodyne|pointcloud|rotating", cmd);
     TCLAP::ValueArg<double> aNoise("", "range-noise", "Range noise sigma (m, default 0.01)", false,
                                    0.01, "S", cmd);
     TCLAP::ValueArg<double> aFeatures(

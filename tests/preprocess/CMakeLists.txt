@@ -1,6 +1,6 @@
 locus_add_test(NAME test_preprocess
   SOURCES test_range_filter.cpp test_voxel_filter.cpp test_normals.cpp test_observation_processor.cpp
-          test_multi_lidar.cpp
+          test_multi_lidar.cpp test_rotating_scan.cpp
   DEPENDS locus::preprocess)
 
 # Timing printout on real scans (not a test): build/bin/bench_preprocess [data_dir]

@@ -8,6 +8,7 @@
 #include <mrpt/obs/CObservation3DRangeScan.h>
 #include <mrpt/obs/CObservation3DRangeScan_project3D_impl.h>
 #include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/obs/CObservationRotatingScan.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/system/datetime.h>
@@ -17,6 +18,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace locus
 {
@@ -155,6 +157,73 @@ bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointClou
     return true;
 }
 
+/// Elevation (degrees) of each row of a CObservationRotatingScan: MRPT 2.5.8 stores no
+/// calibration in it, and its fromVelodyne() fills row = laser id. Laser-id tables from the
+/// Velodyne VLP-16 and HDL-32E manuals; one row is a planar scanner (fromScan2D). Empty: unknown.
+std::vector<double> rotatingScanElevationsDeg(const mrpt::obs::CObservationRotatingScan& obs)
+{
+    if (obs.rowCount == 1) return {0.0};
+    const std::string& m = obs.lidarModel;
+    if (obs.rowCount == 16 && (m == "VLP-16" || m == "VLP16"))
+        return {-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15};
+    if (obs.rowCount == 32 && (m == "HDL-32E" || m == "HDL32"))
+    {
+        // Laser ids alternate between the lower (-30.67 deg up) and upper (-9.33 deg up) fans,
+        // 4/3 deg apart.
+        std::vector<double> e(32);
+        for (int i = 0; i < 32; i++)
+            e[std::size_t(i)] = (i % 2 == 0 ? -30.67 : -9.33) + (i / 2) * (4.0 / 3.0);
+        return e;
+    }
+    return {};
+}
+
+/// Range image -> points; 0 = no return. Column c is fired at sweepDuration * c / N after the
+/// timestamp, at azimuth startAzimuth + azimuthSpan * c / N, N = columnCount, counter-clockwise
+/// from the sensor's x axis as the class documents (what fromScan2D writes). MRPT 2.5.8's
+/// fromVelodyne (the only writer of the models "VLP-16" / "HDL-32E") differs, verified on decoded
+/// packets (tests/simulation): it sizes the image columnCount = 384 x packets but fills only
+/// columnCount / rowCount columns, and its azimuth is Velodyne's, clockwise. Both are undone here.
+bool extractRotatingScan(const mrpt::obs::CObservationRotatingScan& obs, PointCloud& out)
+{
+    const std::size_t rows = obs.rangeImage.rows(), cols = obs.rangeImage.cols();
+    if (rows == 0 || cols == 0) return true;
+    if (rows != obs.rowCount || cols != obs.columnCount)
+        throw Error("range image is " + std::to_string(rows) + "x" + std::to_string(cols) +
+                    " but rowCount x columnCount is " + std::to_string(obs.rowCount) + "x" +
+                    std::to_string(obs.columnCount));
+    const std::vector<double> elev = rotatingScanElevationsDeg(obs);
+    if (elev.size() != rows)
+        throw Error("lidarModel '" + obs.lidarModel + "' with " + std::to_string(rows) +
+                    " rows: MRPT 2.5.8 keeps no elevation angles in CObservationRotatingScan "
+                    "and the model is not one of VLP-16, HDL-32E or a single-row scanner");
+    const bool fromVelodyne = rows > 1;  // the multi-row models known here come from it
+    const double n = fromVelodyne ? double(cols / rows) : double(cols);
+    const double turn = fromVelodyne ? -1.0 : 1.0;  // Velodyne's azimuth grows clockwise
+    const bool withI = obs.intensityImage.rows() == obs.rangeImage.rows() &&
+                       obs.intensityImage.cols() == obs.rangeImage.cols();
+    const bool withT = obs.sweepDuration > 0 && std::isfinite(obs.sweepDuration);
+    out.reserve(rows * cols);
+    for (std::size_t c = 0; c < cols; c++)
+    {
+        const double f = double(c) / n;
+        const double az = obs.startAzimuth + obs.azimuthSpan * f;
+        const double ca = std::cos(az), sa = turn * std::sin(az);
+        for (std::size_t r = 0; r < rows; r++)
+        {
+            const auto raw = obs.rangeImage(int(r), int(c));
+            if (raw == 0) continue;
+            const double d = raw * obs.rangeResolution;
+            const double el = elev[r] * M_PI / 180.0;
+            const double xy = d * std::cos(el);
+            out.push_back(float(xy * ca), float(xy * sa), float(d * std::sin(el)));
+            if (withI) out.intensity.push_back(float(obs.intensityImage(int(r), int(c))));
+            if (withT) out.time.push_back(float(obs.sweepDuration * f));
+        }
+    }
+    return true;
+}
+
 bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
 {
     sensorFrame.clear();
@@ -166,6 +235,8 @@ bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
         return extract3DRangeScan(*r3, sensorFrame);
     if (const auto* r2 = dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs))
         return extract2DRangeScan(*r2, sensorFrame);
+    if (const auto* rs = dynamic_cast<const mrpt::obs::CObservationRotatingScan*>(&obs))
+        return extractRotatingScan(*rs, sensorFrame);
     return false;
 }
 }  // namespace
@@ -180,7 +251,8 @@ bool ObservationProcessor::carriesPoints(const mrpt::obs::CObservation& obs)
     return dynamic_cast<const mrpt::obs::CObservationPointCloud*>(&obs) ||
            dynamic_cast<const mrpt::obs::CObservationVelodyneScan*>(&obs) ||
            dynamic_cast<const mrpt::obs::CObservation3DRangeScan*>(&obs) ||
-           dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs);
+           dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs) ||
+           dynamic_cast<const mrpt::obs::CObservationRotatingScan*>(&obs);
 }
 
 bool ObservationProcessor::extractSensorPoints(const mrpt::obs::CObservation& obs,

@@ -5,6 +5,7 @@
 #include <locus/simulation/Random.h>
 #include <locus/simulation/Vlp16.h>
 #include <mrpt/maps/CColouredPointsMap.h>
+#include <mrpt/obs/CObservationRotatingScan.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
 #include <algorithm>
@@ -15,8 +16,10 @@ namespace locus::simulation
 {
 namespace
 {
-constexpr auto kLidarFormatNames = makeEnumNames<LidarFormat>(
-    "lidar format", {{LidarFormat::Velodyne, "velodyne"}, {LidarFormat::PointCloud, "pointcloud"}});
+constexpr auto kLidarFormatNames =
+    makeEnumNames<LidarFormat>("lidar format", {{LidarFormat::Velodyne, "velodyne"},
+                                                {LidarFormat::PointCloud, "pointcloud"},
+                                                {LidarFormat::RotatingScan, "rotating"}});
 }  // namespace
 
 LidarFormat parseLidarFormat(const std::string& name)
@@ -55,7 +58,7 @@ mrpt::obs::CObservation::Ptr LidarSimulator::sweep(std::int64_t startUs, std::ui
     constexpr int kPerPacket = Vlp16::kFiringsPerPacket * Vlp16::kLasers;
     Rng rng = Rng::stream(seed_, label_, sweepIndex);
     const Eigen::Isometry3d bodySensor = toIsometry(sensorPose_);
-    const bool velodyne = params_.format == LidarFormat::Velodyne;
+    const bool velodyne = params_.format != LidarFormat::PointCloud;
     const auto stamp = runStart + std::chrono::microseconds(startUs);
 
     auto velo = mrpt::obs::CObservationVelodyneScan::Create();
@@ -146,6 +149,12 @@ mrpt::obs::CObservation::Ptr LidarSimulator::sweep(std::int64_t startUs, std::ui
         velo->minRange = params_.minRange;
         velo->maxRange = params_.maxRange;
         velo->calibration = g.calibration();
+        if (params_.format == LidarFormat::RotatingScan)
+        {
+            auto rot = mrpt::obs::CObservationRotatingScan::Create();
+            rot->fromVelodyne(*velo);  // MRPT's own converter (label, poses, stamps copied)
+            return rot;
+        }
         return velo;
     }
     auto pc = mrpt::obs::CObservationPointCloud::Create();

@@ -22,7 +22,7 @@ namespace locus
 /// The LOCUS 2.0 lidar odometry as a library class. Feed it MRPT observations one at a time, in
 /// timestamp order (any thread; calls are serialised internally):
 ///  - point clouds (CObservationPointCloud, CObservationVelodyneScan, CObservation3DRangeScan,
-///    CObservation2DRangeScan) of one or several lidars, each with its sensorPose: range filter,
+///    CObservation2DRangeScan, CObservationRotatingScan) of one or several lidars, each with its sensorPose: range filter,
 ///    body frame, body filter, multi-lidar merge with health monitor, de-skew, voxel grid, normals;
 ///  - CObservationRobotPose (6-DoF) / CObservationOdometry (2D): odometry prior;
 ///  - CObservationIMU: rotation prior and de-skew angular velocity.

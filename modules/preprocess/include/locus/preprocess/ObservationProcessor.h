@@ -56,6 +56,10 @@ struct PreprocessStats
 ///  - mrpt::obs::CObservation3DRangeScan: points3D_* if hasPoints3D, otherwise the range image
 ///    unprojected with MRPT's unprojectInto (on an internal copy).
 ///  - mrpt::obs::CObservation2DRangeScan: valid rays at getScanAngle(i) in the sensor XY plane.
+///  - mrpt::obs::CObservationRotatingScan: its range image (row = laser, column = firing), with a
+///    per-point time from the column. MRPT 2.5.8 stores no elevation angles in it, so the rows'
+///    elevations come from the lidar model (VLP-16, HDL-32E) or a single row is planar; other
+///    models throw (the scan is skipped, naming the model).
 /// Per-point time is in seconds relative to obs.timestamp.
 class ObservationProcessor
 {

@@ -26,9 +26,12 @@ enum class LidarFormat
     /// in seconds after the observation timestamp (0 .. 0.1), B = ring / 15 (0 = lowest beam).
     /// Read it back with readSimulatedCloud().
     PointCloud,
+    /// mrpt::obs::CObservationRotatingScan made from the Velodyne observation by MRPT's own
+    /// fromVelodyne() (range image, row = laser; no per-point time: the column gives it).
+    RotatingScan,
 };
 
-/// "velodyne" | "pointcloud"; anything else throws locus::Error.
+/// "velodyne" | "pointcloud" | "rotating"; anything else throws locus::Error.
 LidarFormat parseLidarFormat(const std::string& name);
 std::string toString(LidarFormat f);
 
