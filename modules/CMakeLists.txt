@@ -8,3 +8,4 @@ add_subdirectory(maps)          # sliding-window local maps
 add_subdirectory(odometry)      # LOCUS 2.0 pipeline: LidarOdometry, parameters
 add_subdirectory(simulation)    # synthetic SubT runs: procedural worlds, moving VLP-16s, IMU, odometry
 add_subdirectory(viz)           # off-screen map snapshots, plots (PNG) and run reports
+add_subdirectory(interop)       # MRPT-facing API: CICP-like registration of CPointsMaps, map views

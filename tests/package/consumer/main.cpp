@@ -1,5 +1,9 @@
-// Feeds two synthetic observations to locus::LidarOdometry and prints the pose: proves that the
-// installed headers, libraries and CMake package are usable from outside the source tree.
+// Feeds two synthetic observations to locus::LidarOdometry and prints the pose, then uses the
+// MRPT-facing API (locus::interop): the local map as an MRPT points map, registered against the
+// second scan with PointsMapIcp (CICP's shape). Proves that the installed headers, libraries and
+// CMake package are usable from outside the source tree.
+#include <locus/interop/LocalMapViews.h>
+#include <locus/interop/PointsMapIcp.h>
 #include <locus/odometry/LidarOdometry.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservationPointCloud.h>
@@ -10,6 +14,7 @@
 int main()
 {
     locus::LidarOdometry odom(locus::OdometryParams::defaults());
+    mrpt::maps::CSimplePointsMap::Ptr last;
     for (int k = 0; k < 2; k++)
     {
         auto obs = mrpt::obs::CObservationPointCloud::Create();
@@ -27,10 +32,18 @@ int main()
                 pts->insertPoint(u + dx, v, -1);
             }
         obs->pointcloud = pts;
+        last = pts;
         obs->timestamp = mrpt::Clock::fromDouble(100.0 + 0.1 * k);
         if (!odom.process(obs)) return 2;
     }
     const auto p = odom.currentPose();
     std::printf("x=%.4f\n", p.T.translation().x());
-    return std::abs(p.T.translation().x() - 0.1) < 0.02 ? 0 : 1;
+    if (std::abs(p.T.translation().x() - 0.1) >= 0.02) return 1;
+    // The map (world frame = first scan) against the last scan (body frame): the scan's pose.
+    const auto map = locus::localMapAsPointsMap(odom.localMap());
+    if (map->size() < 100) return 3;
+    locus::PointsMapIcp icp;
+    const auto r = icp.align(*map, *last, mrpt::poses::CPose3D());
+    std::printf("icp x=%.4f goodness=%.2f\n", r.pose.mean.x(), r.goodness);
+    return r.valid && std::abs(r.pose.mean.x() - 0.1) < 0.02 ? 0 : 4;
 }
