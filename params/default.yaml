@@ -4,10 +4,12 @@
 threads: 1
 motion_model: constant_velocity   # constant_velocity | none
 min_points: 100                   # scans with fewer points after filtering are skipped
+planar: auto                      # SE(2) registration (x, y, yaw): auto = for 2D lasers | true | false
 
 preprocess:
   min_range: 0.3        # m, measured from the sensor origin
   max_range: 120.0      # m
+  laser_2d_aperture_deg: 0  # > 0: field of view of 2D range scans instead of the recorded one
   voxel:                # adaptive voxel grid (paper step 4)
     n_desired: 3000     # points kept per scan
     initial_leaf: 0.25  # m

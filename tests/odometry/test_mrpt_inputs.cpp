@@ -1,11 +1,13 @@
-// MRPT inputs of locus-odometry: odometry stored as sensory-frame actions, and the input selection
-// options (--sensor-label, --skip-first-n, --only-first-n).
+// MRPT inputs of locus-odometry: odometry stored as sensory-frame actions, the input selection
+// options (--sensor-label, --skip-first-n, --only-first-n), and 2D lasers (planar mode).
 #include <gtest/gtest.h>
 #include <locus/common/Trajectory.h>
 #include <locus/io/RawlogReader.h>
+#include <locus/io/RawlogWriter.h>
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement3D.h>
+#include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/serialization/CArchive.h>
@@ -154,4 +156,47 @@ TEST(MrptInputs, SensorLabelAndFirstNSelectTheScans)
     r = odometry(sample, "--out-tum " + dir + "/c.tum --skip-first-n -1");
     EXPECT_EQ(r.status, 1) << r.out;
     EXPECT_NE(r.out.find("error: --skip-first-n"), std::string::npos) << r.out;
+}
+
+TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryTracksARealCorridor)
+{
+    // ACES (Radish, MRPT's carmen2rawlog): the first 600 scans (2 min) drive ~18 m down a
+    // corridor. Without its odometry the planar mode (2D normals, SE(2)) must track it by scan
+    // matching alone; the recorded 90 deg aperture is corrected to the sensor's 180 deg.
+    LOCUS_REQUIRE_DATA("mrpt_radish_2d/aces.rawlog");
+    const auto dir = locus::test::scratchDir("mrpt_planar");
+    locus::RawlogReader in(locus::test::dataPath("mrpt_radish_2d/aces.rawlog"));
+    Eigen::Vector2d odoFirst, odoLast;
+    std::size_t scans = 0;
+    {
+        locus::RawlogWriter out(dir + "/noodo.rawlog");
+        mrpt::obs::CObservation::Ptr obs;
+        while (scans < 600 && in.next(obs))
+        {
+            if (const auto od = std::dynamic_pointer_cast<mrpt::obs::CObservationOdometry>(obs))
+            {
+                (scans == 0 ? odoFirst : odoLast) =
+                    Eigen::Vector2d(od->odometry.x(), od->odometry.y());
+                continue;  // dropped: what `rawlog-edit --remove-label ODOMETRY` does
+            }
+            out.write(obs);
+            scans++;
+        }
+        out.close();
+    }
+    std::ofstream(dir + "/p.yaml") << "preprocess:\n  laser_2d_aperture_deg: 180\n";
+    const auto r =
+        runCmd(locus::test::binPath("locus-odometry") + " --rawlog " + dir +
+               "/noodo.rawlog --params " + dir + "/p.yaml --out-tum " + dir + "/o.tum --quiet");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("scans: 600 processed, 0 skipped"), std::string::npos) << r.out;
+    const auto est = locus::readTum(dir + "/o.tum");
+    ASSERT_EQ(est.size(), 600u);
+    const double odoRun = (odoLast - odoFirst).norm();  // the wheels' displacement
+    const double run = (est.back().T.translation() - est.front().T.translation()).norm();
+    EXPECT_GT(odoRun, 15.0);
+    EXPECT_NEAR(run, odoRun, 0.1 * odoRun) << "estimate " << run << " m, wheels " << odoRun << " m";
+    double zmax = 0;
+    for (const auto& p : est) zmax = std::max(zmax, std::abs(p.T.translation().z()));
+    EXPECT_EQ(zmax, 0.0);  // planar: the height never moves
 }

@@ -362,3 +362,40 @@ TEST(ObservationProcessor, MissingExternalFileIsAOneLineError)
     }
     EXPECT_TRUE(s.empty());
 }
+
+TEST(ObservationProcessor, Laser2dApertureOverrideRespreadsTheRays)
+{
+    // 181 rays recorded over 90 deg (what carmen2rawlog writes for a 180 deg SICK without the
+    // resolution PARAM), all at 4 m.
+    mrpt::obs::CObservation2DRangeScan s;
+    s.aperture = float(M_PI / 2);
+    s.rightToLeft = true;
+    s.maxRange = 80;
+    s.resizeScan(181);
+    for (std::size_t k = 0; k < 181; k++)
+    {
+        s.setScanRange(k, 4.0f);
+        s.setScanRangeValidity(k, true);
+    }
+    locus::ObservationProcessorParams p;
+    p.range.min_range = 0.1;
+    locus::PointCloud asRecorded, respread;
+    Eigen::Vector3f origin;
+    ASSERT_TRUE(locus::ObservationProcessor(p).toBody(s, asRecorded, origin));
+    p.laser_2d_aperture_deg = 90;  // the same aperture: the same points as getScanAngle()
+    locus::PointCloud same;
+    ASSERT_TRUE(locus::ObservationProcessor(p).toBody(s, same, origin));
+    ASSERT_EQ(same.size(), 181u);
+    for (std::size_t k = 0; k < 181; k++)
+    {
+        EXPECT_NEAR(same.x[k], asRecorded.x[k], 1e-5);
+        EXPECT_NEAR(same.y[k], asRecorded.y[k], 1e-5);
+    }
+    p.laser_2d_aperture_deg = 180;
+    ASSERT_TRUE(locus::ObservationProcessor(p).toBody(s, respread, origin));
+    ASSERT_EQ(respread.size(), 181u);
+    EXPECT_NEAR(respread.y[0], -4.0f, 1e-5);  // first ray at -90 deg, last at +90 deg
+    EXPECT_NEAR(respread.y[180], 4.0f, 1e-5);
+    EXPECT_NEAR(respread.x[90], 4.0f, 1e-5);
+    EXPECT_NEAR(std::atan2(respread.y[1], respread.x[1]), -M_PI / 2 + M_PI / 180, 1e-5);
+}

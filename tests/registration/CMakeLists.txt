@@ -1,2 +1,3 @@
 locus_add_test(NAME test_registration SOURCES test_gicp_covariance.cpp test_registration_synthetic.cpp
-  DEPENDS locus::registration)
+          test_planar.cpp
+  DEPENDS locus::registration locus::preprocess)

@@ -127,6 +127,8 @@ bool LidarOdometry::processCycleLocked(const CallbackStart& start)
     if (scan_.cloud.size() < static_cast<std::size_t>(params_.minPoints))
         return skipLocked(statsOf(scan_),
                           "too few points (" + std::to_string(scan_.cloud.size()) + ")");
+    matcher_.setPlanar(params_.planar == "true" ||
+                       (params_.planar == "auto" && scan_.planarSensor));
     RegistrationSource source(scan_.cloud);
     ScanStats st = registerScanLocked(scan_, source, start);
     // The scan becomes the scan-to-scan target of the next one (normals kept).

@@ -98,6 +98,8 @@ void readPreprocess(YamlSection s, ObservationProcessorParams& pp)
     pp.range.max_range = s.getDouble("max_range", pp.range.max_range, 0.01, 10000.0);
     if (pp.range.max_range <= pp.range.min_range)
         throw Error(s.where("max_range") + ": must be greater than min_range");
+    pp.laser_2d_aperture_deg =
+        s.getDouble("laser_2d_aperture_deg", pp.laser_2d_aperture_deg, 0.0, 360.0);
     readVoxelFilter(s.section("voxel"), pp.voxel);
     readNormals(s.section("normals"), pp.normals);
     s.finish();
@@ -216,6 +218,7 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     p.threads = top.getInt("threads", p.threads, 1, 64);
     p.motionModel = top.getEnum("motion_model", p.motionModel, {"constant_velocity", "none"});
     p.minPoints = top.getInt("min_points", p.minPoints, 6, 10000000);
+    p.planar = top.getEnum("planar", p.planar, {"auto", "true", "false"});
     readPreprocess(top.section("preprocess"), p.preprocess);
     readBodyFilter(top.section("body_filter"), p.bodyFilter);
     readLidars(top.section("lidars"), p.lidars);

@@ -21,15 +21,6 @@ bool plausibleStep(const Eigen::Isometry3d& d, const StageParams& s, double dt)
     return d.translation().norm() <= s.maxSpeed * dt && angleOf(d) <= s.maxAngularSpeed * dt;
 }
 
-/// The stage's settings with its correspondence gate widened to the voxel leaf of the scan.
-RegistrationParams gated(const StageParams& s, double leafSize)
-{
-    RegistrationParams r = s.registration;
-    r.maxCorrespondenceDistance =
-        std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * leafSize);
-    return r;
-}
-
 /// The soft motion prior around `priorPose` with the prediction's sigmas, if it has them.
 std::optional<PosePrior> motionPriorOf(const MotionPrediction& p,
                                        const Eigen::Isometry3d& priorPose)
@@ -61,6 +52,16 @@ struct ScanMatcher::MapCall
     double dt;                    ///< s since the previous scan
     const std::optional<GravityPrior>& gravity;
 };
+
+/// The stage's settings with its correspondence gate widened to the voxel leaf of the scan.
+RegistrationParams ScanMatcher::gated(const StageParams& s, double leafSize) const
+{
+    RegistrationParams r = s.registration;
+    r.maxCorrespondenceDistance =
+        std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * leafSize);
+    r.planar = planar_;
+    return r;
+}
 
 ScanMatcher::ScanMatcher(const OdometryParams& params)
     : params_(params), registration_(params.threads)

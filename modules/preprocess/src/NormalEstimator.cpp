@@ -112,6 +112,7 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
             std::uint32_t* idx = idxBuf.data();
             float* d2 = distBuf.data();
             Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
             for (std::size_t i = begin; i < end; i++)
             {
                 const Eigen::Vector3d p = cloud.pointd(i);
@@ -119,7 +120,21 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
                 Eigen::Vector3d nrm;
                 bool ok = false;
                 const std::size_t m = neighbours(cloud, tree, i, k, params_.radius, idx, d2);
-                if (m >= 3)
+                if (m >= 3 && params_.planar)
+                {
+                    es2.computeDirect(covarianceOf(cloud, idx, m).topLeftCorner<2, 2>());
+                    const Eigen::Vector2d ev = es2.eigenvalues();  // ascending
+                    if (ev(1) > 0)
+                    {
+                        const Eigen::Vector2d n2 = es2.eigenvectors().col(0).normalized();
+                        nrm = Eigen::Vector3d(n2.x(), n2.y(), 0);
+                        if (nrm.dot(toView) < 0) nrm = -nrm;
+                        ok = nrm.allFinite();
+                        if (ok && withCurv)
+                            curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1)));
+                    }
+                }
+                else if (m >= 3)
                 {
                     es.computeDirect(covarianceOf(cloud, idx, m));
                     const Eigen::Vector3d ev = es.eigenvalues();  // ascending

@@ -143,14 +143,22 @@ bool extract3DRangeScan(const mrpt::obs::CObservation3DRangeScan& obs, PointClou
     return true;
 }
 
-bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointCloud& out)
+/// Valid rays at getScanAngle(i) in the sensor's XY plane, or over `aperture` rad (> 0) spread
+/// like getScanAngle (rays at +-aperture/2, in the scan's direction).
+bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointCloud& out,
+                        double aperture = 0)
 {
     const std::size_t n = obs.getScanSize();
     const bool withI = obs.hasIntensity();
+    const double dir = obs.rightToLeft ? 1.0 : -1.0;
     for (std::size_t i = 0; i < n; i++)
     {
         if (!obs.getScanRangeValidity(i)) continue;
-        const double r = obs.getScanRange(i), a = obs.getScanAngle(i);
+        const double a = aperture > 0
+                             ? dir * (-0.5 * aperture + aperture * double(i) /
+                                                            double(std::max<std::size_t>(n - 1, 1)))
+                             : obs.getScanAngle(i);
+        const double r = obs.getScanRange(i);
         out.push_back(float(r * std::cos(a)), float(r * std::sin(a)), 0.0f);
         if (withI) out.intensity.push_back(float(obs.getScanIntensity(i)));
     }
@@ -242,8 +250,25 @@ bool extractAny(const mrpt::obs::CObservation& obs, PointCloud& sensorFrame)
 }  // namespace
 
 ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& params)
-    : params_(params), range_(params.range), voxel_(params.voxel), normals_(params.normals)
+    : params_(params),
+      range_(params.range),
+      voxel_(params.voxel),
+      normals_(params.normals),
+      planarNormals_(
+          [&]
+          {
+              NormalEstimatorParams p = params.normals;
+              p.planar = true;
+              return p;
+          }())
 {
+}
+
+bool ObservationProcessor::isPlanarScanner(const mrpt::obs::CObservation& obs)
+{
+    if (dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs)) return true;
+    const auto* rs = dynamic_cast<const mrpt::obs::CObservationRotatingScan*>(&obs);
+    return rs && rs->rowCount == 1;
 }
 
 bool ObservationProcessor::carriesPoints(const mrpt::obs::CObservation& obs)
@@ -283,7 +308,7 @@ bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointClou
         stats_.t_total_ms = msSince(t0);
         return false;
     }
-    bodySteps(sensor_, sensorOrigin, outBody);
+    bodySteps(sensor_, sensorOrigin, outBody, isPlanarScanner(obs));
     stats_.t_total_ms = msSince(t0);
     return true;
 }
@@ -298,6 +323,12 @@ bool ObservationProcessor::toBody(const mrpt::obs::CObservation& obs, PointCloud
     {
         stats_.t_total_ms = msSince(t0);
         return false;
+    }
+    if (const auto* r2 = dynamic_cast<const mrpt::obs::CObservation2DRangeScan*>(&obs);
+        r2 && params_.laser_2d_aperture_deg > 0)
+    {
+        sensor_.clear();
+        extract2DRangeScan(*r2, sensor_, params_.laser_2d_aperture_deg * M_PI / 180.0);
     }
     sensor_.checkConsistent();
     stats_.points_in = sensor_.size();
@@ -320,17 +351,18 @@ bool ObservationProcessor::toBody(const mrpt::obs::CObservation& obs, PointCloud
 }
 
 void ObservationProcessor::processBodyCloud(const PointCloud& bodyCloud,
-                                            const Eigen::Vector3f& viewpoint, PointCloud& outBody)
+                                            const Eigen::Vector3f& viewpoint, PointCloud& outBody,
+                                            bool planarNormals)
 {
     const auto t0 = Clock::now();
     stats_ = PreprocessStats();
     stats_.points_in = stats_.after_range = bodyCloud.size();
-    bodySteps(bodyCloud, viewpoint, outBody);
+    bodySteps(bodyCloud, viewpoint, outBody, planarNormals);
     stats_.t_total_ms = msSince(t0);
 }
 
 void ObservationProcessor::bodySteps(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint,
-                                     PointCloud& outBody)
+                                     PointCloud& outBody, bool planarNormals)
 {
     auto t = Clock::now();
     stats_.after_voxel = voxel_.filter(bodyCloud, outBody);
@@ -343,8 +375,9 @@ void ObservationProcessor::bodySteps(const PointCloud& bodyCloud, const Eigen::V
     stats_.degenerate_normals = 0;
     if (params_.compute_normals)
     {
-        normals_.compute(outBody, viewpoint);
-        stats_.degenerate_normals = normals_.degenerateCount();
+        NormalEstimator& normals = planarNormals ? planarNormals_ : normals_;
+        normals.compute(outBody, viewpoint);
+        stats_.degenerate_normals = normals.degenerateCount();
     }
     stats_.t_normals_ms = msSince(t);
 }

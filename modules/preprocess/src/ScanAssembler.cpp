@@ -48,10 +48,13 @@ ScanAssembler::Intake ScanAssembler::add(const mrpt::obs::CObservation& obs, dou
     const std::size_t raw = processor_.lastStats().points_in;
     bodyFilter_.filter(bodyPoints_);
     pendingRawPoints_ += raw;
+    pendingPlanar_ = pendingPlanar_ && ObservationProcessor::isPlanarScanner(obs);
     if (!merger_.add(obs.sensorLabel, stamp, bodyPoints_, sensorOrigin, merged_))
         return Intake::Waiting;
     cycleRawPoints_ = pendingRawPoints_;
     pendingRawPoints_ = 0;
+    cyclePlanar_ = pendingPlanar_;
+    pendingPlanar_ = true;
     return Intake::CycleReady;
 }
 
@@ -62,6 +65,7 @@ void ScanAssembler::setCycle(const PointCloud& body, double stamp, const Eigen::
     merged_.viewpoint = viewpoint;
     merged_.lidars = {"body"};
     cycleRawPoints_ = body.size();
+    cyclePlanar_ = false;
 }
 
 bool ScanAssembler::flush()
@@ -69,6 +73,8 @@ bool ScanAssembler::flush()
     if (!merger_.flush(merged_)) return false;
     cycleRawPoints_ = pendingRawPoints_;
     pendingRawPoints_ = 0;
+    cyclePlanar_ = pendingPlanar_;
+    pendingPlanar_ = true;
     return true;
 }
 
@@ -88,7 +94,8 @@ void ScanAssembler::finish(const std::optional<SweepMotion>& sweep, Scan& out)
     }
     out.referenceOffset = deskewed ? ref : 0.0;
     out.sweep = deskewed ? *sweep : SweepMotion{};
-    processor_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud);
+    processor_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud, cyclePlanar_);
+    out.planarSensor = cyclePlanar_;
     out.stamp = merged_.stamp;
     out.rawPoints = cycleRawPoints_;
     out.lidars = merged_.lidars.size();

@@ -203,6 +203,17 @@ struct GravityResidual
     }
 };
 
+/// The pose with its roll and pitch dropped (rotation about z by its heading), z kept.
+Eigen::Isometry3d levelled(const Eigen::Isometry3d& T)
+{
+    const Eigen::Vector3d x = T.linear().col(0);
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.linear() =
+        Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    out.translation() = T.translation();
+    return out;
+}
+
 double rotationAngle(const Eigen::Matrix3d& R)
 {
     return Eigen::AngleAxisd(R).angle();
@@ -330,6 +341,7 @@ struct Registration::Impl
     std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
     QuadraticGicpCost cost;
     Se3Manifold manifold;
+    PlanarSe3Manifold planarManifold;
 
     bool associate(const AlignInputs& in, const Eigen::Isometry3d& T, bool warm, ThreadPool& pool,
                    RegistrationResult& res);
@@ -337,7 +349,7 @@ struct Registration::Impl
                   const Eigen::Vector3d& pa, std::uint32_t idx);
     /// One Levenberg-Marquardt solve of the frozen problem from T; returns the new pose.
     Eigen::Isometry3d solve(const Eigen::Isometry3d& T, const PriorCosts& priors,
-                            const ceres::Solver::Options& opts);
+                            const ceres::Solver::Options& opts, bool planar);
     void summarize(const AlignInputs& in, const RegistrationPriors& priors,
                    RegistrationResult& res) const;
 };
@@ -424,7 +436,7 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
 }
 
 Eigen::Isometry3d Registration::Impl::solve(const Eigen::Isometry3d& T, const PriorCosts& priors,
-                                            const ceres::Solver::Options& opts)
+                                            const ceres::Solver::Options& opts, bool planar)
 {
     double x[7];
     const Eigen::Quaterniond q(T.linear());
@@ -443,7 +455,7 @@ Eigen::Isometry3d Registration::Impl::solve(const Eigen::Isometry3d& T, const Pr
     problem.AddResidualBlock(&cost, nullptr, x);
     if (priors.motion) problem.AddResidualBlock(priors.motion.get(), nullptr, x);
     if (priors.gravity) problem.AddResidualBlock(priors.gravity.get(), nullptr, x);
-    problem.SetManifold(x, &manifold);
+    problem.SetManifold(x, planar ? static_cast<ceres::Manifold*>(&planarManifold) : &manifold);
     ceres::Solver::Summary summary;
     ceres::Solve(opts, &problem, &summary);
 
@@ -488,6 +500,18 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         const Eigen::Matrix<double, 1, 6> Jn = nb.transpose() * J;
         Hn.noalias() += Jn.transpose() * (nb.dot(m.M * nb)) * Jn;
     }
+    if (p.planar)
+    {
+        // z, roll and pitch are held by the manifold: they carry no information (and get zero
+        // covariance below), the planar directions keep theirs.
+        for (const int k : {2, 3, 4})
+        {
+            H.row(k).setZero();
+            H.col(k).setZero();
+            Hn.row(k).setZero();
+            Hn.col(k).setZero();
+        }
+    }
     const std::size_t m = matches.size();
     res.meanDistance = sumDist / double(m);
     res.finalCost = sumE2 / m;
@@ -504,8 +528,19 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     res.weakestTranslationDirection = esT.eigenvectors().col(0);
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> esR(H.bottomRightCorner<3, 3>());
     res.rotationEigenvalues = esR.eigenvalues();
-    res.conditionNumber =
-        res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
+    if (p.planar)
+    {
+        // Degeneracy within the plane: the x-y block (z has no information by construction).
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> esXY(H.topLeftCorner<2, 2>());
+        res.translationEigenvalues =
+            Eigen::Vector3d(0, esXY.eigenvalues()(0), esXY.eigenvalues()(1));
+        res.weakestTranslationDirection =
+            Eigen::Vector3d(esXY.eigenvectors()(0, 0), esXY.eigenvectors()(1, 0), 0);
+        res.conditionNumber = esXY.eigenvalues()(1) / std::max(esXY.eigenvalues()(0), 1e-12);
+    }
+    else
+        res.conditionNumber =
+            res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
     const double dof = (p.residual == ResidualType::PointToPlane ? 1.0 : 3.0) * m - 6.0;
     const double sigma2 = dof > 0 ? sumE2 / dof : 1.0;
     res.residualVariance = sigma2;
@@ -523,6 +558,12 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         Hpost.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() / (st * st);
         Hpost.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity() / (sr * sr);
     }
+    if (p.planar)
+        for (const int k : {2, 3, 4})
+        {
+            Hpost.row(k).setZero();
+            Hpost.col(k).setZero();
+        }
     res.covariance = Hpost.completeOrthogonalDecomposition().pseudoInverse();
 }
 
@@ -641,7 +682,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
 {
     const auto t0 = std::chrono::steady_clock::now();
     RegistrationResult res;
-    res.T = guess;
+    res.T = p.planar ? levelled(guess) : guess;
     const PointCloud& cloud = source.cloud();
     const std::size_t n = cloud.size();
     if (p.residual == ResidualType::NormalGicp && !cloud.hasNormals())
@@ -668,7 +709,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
     opts.num_threads = 1;  // the O(n) work is in accumulateQuadraticForm (deterministic threads)
     const PriorCosts priorCosts(priors);
 
-    Eigen::Isometry3d T = guess;
+    Eigen::Isometry3d T = res.T;
     for (int it = 0; it < p.maxIterations; it++)
     {
         if (!impl_->associate(in, T, it > 0, pool_, res)) break;
@@ -679,7 +720,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
         Eigen::SelfAdjointEigenSolver<Mat13> esQ(Q);
         impl_->cost.U = esQ.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
                         esQ.eigenvectors().transpose();
-        const Eigen::Isometry3d Tn = impl_->solve(T, priorCosts, opts);
+        const Eigen::Isometry3d Tn = impl_->solve(T, priorCosts, opts, p.planar);
         const Eigen::Isometry3d step = T.inverse() * Tn;
         T = Tn;
         res.iterations = it + 1;

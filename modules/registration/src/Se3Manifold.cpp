@@ -81,4 +81,44 @@ bool Se3Manifold::MinusJacobian(const double* x, double* jacobian) const
     return true;
 }
 
+bool PlanarSe3Manifold::Plus(const double* x, const double* delta, double* out) const
+{
+    const double full[6] = {delta[0], delta[1], 0, 0, 0, delta[2]};
+    return Se3Manifold().Plus(x, full, out);
+}
+
+bool PlanarSe3Manifold::PlusJacobian(const double* x, double* jacobian) const
+{
+    double full[7 * 6];
+    Se3Manifold().PlusJacobian(x, full);
+    const Eigen::Map<const Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> F(full);
+    Eigen::Map<Eigen::Matrix<double, 7, 3, Eigen::RowMajor>> J(jacobian);
+    J.col(0) = F.col(0);
+    J.col(1) = F.col(1);
+    J.col(2) = F.col(5);
+    return true;
+}
+
+bool PlanarSe3Manifold::Minus(const double* y, const double* x, double* out) const
+{
+    double full[6];
+    Se3Manifold().Minus(y, x, full);
+    out[0] = full[0];
+    out[1] = full[1];
+    out[2] = full[5];
+    return true;
+}
+
+bool PlanarSe3Manifold::MinusJacobian(const double* x, double* jacobian) const
+{
+    double full[6 * 7];
+    Se3Manifold().MinusJacobian(x, full);
+    const Eigen::Map<const Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> F(full);
+    Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> J(jacobian);
+    J.row(0) = F.row(0);
+    J.row(1) = F.row(1);
+    J.row(2) = F.row(5);
+    return true;
+}
+
 }  // namespace locus

@@ -22,8 +22,9 @@ namespace locus
 /// The LOCUS 2.0 lidar odometry as a library class. Feed it MRPT observations one at a time, in
 /// timestamp order (any thread; calls are serialised internally):
 ///  - point clouds (CObservationPointCloud, CObservationVelodyneScan, CObservation3DRangeScan,
-///    CObservation2DRangeScan, CObservationRotatingScan) of one or several lidars, each with its sensorPose: range filter,
-///    body frame, body filter, multi-lidar merge with health monitor, de-skew, voxel grid, normals;
+///    CObservation2DRangeScan, CObservationRotatingScan) of one or several lidars, each with its
+///    sensorPose: range filter, body frame, body filter, multi-lidar merge with health monitor,
+///    de-skew, voxel grid, normals;
 ///  - CObservationRobotPose (6-DoF) / CObservationOdometry (2D): odometry prior;
 ///  - CObservationIMU: rotation prior and de-skew angular velocity.
 /// Poses are T_world_body with the world frame = the body frame at the first scan.

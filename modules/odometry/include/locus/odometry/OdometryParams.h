@@ -85,6 +85,10 @@ struct OdometryParams
     std::string motionModel = "constant_velocity";
     /// Scans with fewer points than this after filtering are skipped (pose kept).
     int minPoints = 100;
+    /// Registration in SE(2) (x, y, yaw; RegistrationParams::planar): "auto" for scans whose
+    /// lidars are all 2D scanners, "true" for every scan (a 3D robot on a flat floor), "false"
+    /// never.
+    std::string planar = "auto";
 
     /// Defaults of the LOCUS 2.0 paper/original code (see docs): scan-to-scan 1.0 m / 1e-3 /
     /// 20 iterations, scan-to-submap epsilon 1e-5 / 20 iterations.

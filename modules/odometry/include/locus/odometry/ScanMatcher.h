@@ -53,11 +53,15 @@ class ScanMatcher
     /// The scan (with its classic-GICP covariances, if computed) becomes the scan-to-scan target
     /// of the next one: `cloud` is swapped with the previous one's buffer (reused).
     void keepAsPrevious(PointCloud& cloud, RegistrationSource& source);
+    /// Registration in SE(2) for the next scans (OdometryParams::planar, decided per scan).
+    void setPlanar(bool planar) { planar_ = planar; }
     /// The scan-to-scan target: the last scan given to keepAsPrevious (body frame, normals).
     const PointCloud& previousScan() const { return previousCloud_; }
 
    private:
     struct MapCall;  // one scan-to-submap registration's inputs
+    /// The stage's registration settings with its gate scaled by the leaf size, planar or not.
+    RegistrationParams gated(const StageParams& s, double leafSize) const;
     RegistrationResult alignToMap(const MapCall& call, const Eigen::Isometry3d& guess,
                                   const std::optional<PosePrior>& motion);
     /// Valid, within the step thresholds and consistent with the prior (fills the stats).
@@ -76,6 +80,7 @@ class ScanMatcher
     NeighbourhoodCovarianceCache mapCovariances_;  // classic GICP only
     std::deque<double> recentInliers_;             // of accepted scan-to-submap results
     PointCloud subset_;                            // recovery: the scan subset (reused)
+    bool planar_ = false;
 };
 
 }  // namespace locus

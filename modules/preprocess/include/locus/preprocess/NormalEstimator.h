@@ -19,6 +19,10 @@ struct NormalEstimatorParams
     double radius = 0.0;  ///< [m] 0: pure kNN; > 0: the k nearest that are within radius
     int threads = 1;      ///< worker threads (>= 1, a persistent pool); bit-identical for any count
     bool compute_curvature = false;  ///< also fill curvature() (surface variation)
+    /// 2D scanners (issue 16): the normal of the line through the neighbours in the x-y plane
+    /// (PCA of x and y only, n_z = 0). The 3D PCA of points that all lie in one plane returns
+    /// that plane's normal, (0, 0, 1), for every point.
+    bool planar = false;
 };
 
 /// LOCUS 2.0, step 5: one unit normal per point from PCA of its k nearest neighbours, computed once

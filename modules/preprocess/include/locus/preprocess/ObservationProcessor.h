@@ -21,6 +21,11 @@ struct ObservationProcessorParams
     AdaptiveVoxelFilterParams voxel;
     NormalEstimatorParams normals;
     bool compute_normals = true;  ///< false: the output carries no normals
+    /// [deg] > 0: the field of view of CObservation2DRangeScan rays, replacing the recorded
+    /// aperture (0: as recorded). MRPT's carmen2rawlog writes 0.5 deg x beams when the CARMEN log
+    /// has no laser_front_laser_resolution PARAM: the Radish logs (180 beams over 180 deg) come out
+    /// as 90 deg, which bends every wall.
+    double laser_2d_aperture_deg = 0;
 };
 
 /// Counters and timings of the last processed observation.
@@ -80,8 +85,9 @@ class ObservationProcessor
     /// Steps 4-5 only, for a cloud already range-filtered and in the body frame (e.g. merged
     /// lidars): voxel filter + normals with the given viewpoint. `bodyCloud` and `outBody` may
     /// alias.
+    /// `planarNormals`: the cloud comes from 2D scanners (NormalEstimatorParams::planar).
     void processBodyCloud(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint,
-                          PointCloud& outBody);
+                          PointCloud& outBody, bool planarNormals = false);
 
     /// Extracts the points of `obs` in its SENSOR frame into `sensorFrame` (cleared first; no
     /// filtering besides what the driver does). Returns false if the type carries no points.
@@ -90,6 +96,8 @@ class ObservationProcessor
     /// True if `obs` is of a type this class extracts points from (a lidar or range scan),
     /// without reading any point.
     static bool carriesPoints(const mrpt::obs::CObservation& obs);
+    /// True for a 2D scanner: CObservation2DRangeScan, or a single-row CObservationRotatingScan.
+    static bool isPlanarScanner(const mrpt::obs::CObservation& obs);
 
     const PreprocessStats& lastStats() const { return stats_; }
     const ObservationProcessorParams& params() const { return params_; }
@@ -99,12 +107,14 @@ class ObservationProcessor
     void reset() { voxel_.reset(); }
 
    private:
-    void bodySteps(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint, PointCloud& out);
+    void bodySteps(const PointCloud& bodyCloud, const Eigen::Vector3f& viewpoint, PointCloud& out,
+                   bool planarNormals);
 
     ObservationProcessorParams params_;
     RangeFilter range_;
     AdaptiveVoxelFilter voxel_;
     NormalEstimator normals_;
+    NormalEstimator planarNormals_;  // 2D scanners
     PointCloud sensor_;
     PreprocessStats stats_;
 };

@@ -60,6 +60,9 @@ struct Scan
     /// The sweep motion used for the de-skew (the body at the stamp is Exp(-referenceOffset xi)
     /// from the reference).
     SweepMotion sweep;
+    /// Every lidar of the cycle is a 2D scanner (ObservationProcessor::isPlanarScanner): its
+    /// normals lie in the plane, and the odometry registers it in SE(2) (params `planar: auto`).
+    bool planarSensor = false;
 };
 
 /// The front-end of the odometry (LOCUS 2.0 steps 1-5): MRPT lidar observation -> points in the
@@ -107,6 +110,7 @@ class ScanAssembler
     PointCloud bodyPoints_;
     MergedScan merged_;
     std::size_t pendingRawPoints_ = 0, cycleRawPoints_ = 0;
+    bool pendingPlanar_ = true, cyclePlanar_ = false;  // every lidar of the cycle is 2D
 };
 
 }  // namespace locus

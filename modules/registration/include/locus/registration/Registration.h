@@ -55,6 +55,10 @@ struct RegistrationParams
     int minCorrespondences = 20;
     /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
     int classicNeighbours = 20;
+    /// Registration in SE(2): x, y and yaw only (PlanarSe3Manifold); the guess is levelled first
+    /// (its roll and pitch dropped, its z kept) and z, roll and pitch have no information and
+    /// zero covariance in the result. For 2D lasers and robots on a flat floor.
+    bool planar = false;
 };
 
 /// Soft motion prior (maximum a posteriori instead of pure registration): adds

@@ -28,4 +28,18 @@ class Se3Manifold final : public ceres::Manifold
     bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
+/// The planar restriction of Se3Manifold for robots on a flat floor and 2D lasers (issue 16): the
+/// same 7 numbers, a 3-dof tangent [dx, dy, dyaw] with Plus(x, d) = (t + (dx, dy, 0),
+/// Exp((0, 0, dyaw)) * q). A level pose stays level at its height: registration in SE(2).
+class PlanarSe3Manifold final : public ceres::Manifold
+{
+   public:
+    int AmbientSize() const override { return 7; }
+    int TangentSize() const override { return 3; }
+    bool Plus(const double* x, const double* delta, double* xPlusDelta) const override;
+    bool PlusJacobian(const double* x, double* jacobian) const override;
+    bool Minus(const double* y, const double* x, double* yMinusX) const override;
+    bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
 }  // namespace locus
