@@ -22,8 +22,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 ASAN_CI_TESTS=(test_common test_io test_eval test_preprocess test_registration test_maps test_odometry
-  test_reliability test_simulation)
+  test_reliability test_simulation test_interop)
 ASAN_CI_EXCLUDE='^RealSequence\.|^RealPairs\.|^IoRealData\.|^Simulator\.|^LocusSimulate\.'
+# (a simulated run through the apps: 110 s under ASan, 17 s plain)
+ASAN_CI_EXCLUDE+='|^RotatingScanFromVelodyne\.OdometryOn'
 ASAN_CI_EXCLUDE+='|^Bag|^Viz|^PackageConfig\.|_NOT_BUILT$'
 if [ "${1:-}" = "--sanitize" ] || [ "${1:-}" = "--sanitize-ci" ]; then
   export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1

@@ -84,33 +84,55 @@ void MrptRunOutputs::onPosed(const LidarOdometry& odom, const ScanStats& st)
 
 std::vector<std::string> MrptRunOutputs::finish()
 {
+    // Every output is attempted even when one fails (no computed output is lost); the first
+    // failure is reported after the others were written.
     std::vector<std::string> lines;
+    std::string firstError;
+    const auto attempt = [&](const auto& write)
+    {
+        try
+        {
+            write();
+        }
+        catch (const std::exception& e)
+        {
+            if (firstError.empty()) firstError = e.what();
+        }
+    };
     if (ownPoses_ > 0)
         lines.push_back("input: " + std::to_string(ownPoses_) + " '" + options_.poseLabel +
                         "' poses of an earlier run ignored");
     if (rawlog_)
-    {
-        rawlog_->close();
-        lines.push_back("rawlog: " + options_.rawlog + " (" + std::to_string(rawlog_->count()) +
-                        " observations, poses labelled " + options_.poseLabel + ")");
-    }
+        attempt(
+            [&]
+            {
+                rawlog_->close();
+                lines.push_back("rawlog: " + options_.rawlog + " (" +
+                                std::to_string(rawlog_->count()) +
+                                " observations, poses labelled " + options_.poseLabel + ")");
+            });
     if (simplemap_)
-    {
-        simplemap_->save(options_.simplemap);
-        lines.push_back("simplemap: " + options_.simplemap + " (" +
-                        std::to_string(simplemap_->size()) + " keyframes)");
-    }
+        attempt(
+            [&]
+            {
+                simplemap_->save(options_.simplemap);
+                lines.push_back("simplemap: " + options_.simplemap + " (" +
+                                std::to_string(simplemap_->size()) + " keyframes)");
+            });
     if (globalMap_)
-    {
-        if (std::filesystem::path(options_.globalMap).extension() == ".mm")
-            savePointsMapFile(options_.globalMap, globalMap_->points());
-        else
-            writePlyWithNormals(options_.globalMap, globalMap_->points());
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), " (%zu points, voxel %.3g m)", globalMap_->size(),
-                      globalMap_->resolution());
-        lines.push_back("global map: " + options_.globalMap + buf);
-    }
+        attempt(
+            [&]
+            {
+                if (std::filesystem::path(options_.globalMap).extension() == ".mm")
+                    savePointsMapFile(options_.globalMap, globalMap_->points());
+                else
+                    writePlyWithNormals(options_.globalMap, globalMap_->points());
+                char buf[160];
+                std::snprintf(buf, sizeof(buf), " (%zu points, voxel %.3g m)", globalMap_->size(),
+                              globalMap_->resolution());
+                lines.push_back("global map: " + options_.globalMap + buf);
+            });
+    if (!firstError.empty()) throw Error(firstError);
     return lines;
 }
 

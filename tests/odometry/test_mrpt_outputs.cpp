@@ -246,6 +246,15 @@ TEST(MrptOutputs, GlobalMapAsMrptPointsMapStaysWithinItsBound)
         EXPECT_NE(r.out.find("error: " + expected), std::string::npos) << args << "\n" << r.out;
     }
     EXPECT_THROW(locus::loadPointsMapFile(dir + "/o.tum"), locus::Error);
+    // A map that cannot be written (its folder is gone) is named; the others are still written.
+    r = odometry("--out-tum " + dir + "/y.tum --out-simplemap " + dir +
+                 "/y.simplemap --out-global-map " + dir + "/gone/g.ply");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("error: " + dir + "/gone/g.ply"), std::string::npos) << r.out;
+    mrpt::maps::CSimpleMap sm;
+    EXPECT_TRUE(sm.loadFromFile(dir + "/y.simplemap"));
+    EXPECT_GE(sm.size(), 2u);
+    EXPECT_EQ(locus::readTum(dir + "/y.tum").size(), 30u);
 }
 
 TEST(MrptOutputs, PointCloudKeyframesForMolaStyleConsumers)

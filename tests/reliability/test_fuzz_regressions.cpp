@@ -4,6 +4,7 @@
 #include <locus/common/Error.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/odometry/OdometryParams.h>
+#include <locus/preprocess/ObservationProcessor.h>
 
 #include <filesystem>
 
@@ -35,8 +36,18 @@ TEST(ReliabilityFuzzRegressions, RawlogInputsEndInANamedError)
         {
             locus::RawlogReader r(f);
             mrpt::obs::CObservation::Ptr o;
+            locus::PointCloud cloud;
             while (r.next(o))
             {
+                // What fuzz_rawlog does with each observation (a 2D scan whose rightToLeft byte
+                // is 3: bad_bool_2d_scan.rawlog).
+                try
+                {
+                    locus::ObservationProcessor::extractSensorPoints(*o, cloud);
+                }
+                catch (const locus::Error&)
+                {
+                }
             }
         }
         catch (const locus::Error& e)

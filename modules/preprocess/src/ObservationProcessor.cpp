@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -150,7 +151,11 @@ bool extract2DRangeScan(const mrpt::obs::CObservation2DRangeScan& obs, PointClou
 {
     const std::size_t n = obs.getScanSize();
     const bool withI = obs.hasIntensity();
-    const double dir = obs.rightToLeft ? 1.0 : -1.0;
+    // The byte of `rightToLeft`, not the bool: a corrupted rawlog deserialises any byte into it
+    // (MRPT reads it raw), and loading a bool that is neither 0 nor 1 is undefined behaviour.
+    unsigned char rightToLeft = 0;
+    std::memcpy(&rightToLeft, &obs.rightToLeft, 1);
+    const double dir = rightToLeft != 0 ? 1.0 : -1.0;
     for (std::size_t i = 0; i < n; i++)
     {
         if (!obs.getScanRangeValidity(i)) continue;
