@@ -51,6 +51,9 @@ for t in "${TARGETS[@]}"; do
     # the job stopped at the time limit).
     otc=$(grep -o 'oom/timeout/crash: [0-9]*/[0-9]*/[0-9]*' "$log" | tail -1 | grep -o '[0-9]*/[0-9]*/[0-9]*' || echo "?/1/1")
     [ "${otc##*/}" = "0" ] && status=ok || status=FAILED
+    # The parent may stop on a child's crash before printing its counters again: a crash input
+    # written during this run fails the target whatever the last counter line said.
+    grep -q "Test unit written to .*crash-" "$log" && status=FAILED
     [ "${otc%%/*}" != "0" ] && echo "[fuzz] $t: ${otc%%/*} out-of-memory, $(echo "$otc" | cut -d/ -f2) slow inputs inside MRPT deserialization (known limitation, not failing)"
   fi
   [ "$status" = FAILED ] && failed+=("$t")
