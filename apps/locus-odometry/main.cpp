@@ -154,11 +154,11 @@ int run(int argc, char** argv)
         {labelArg.getValue(), std::size_t(skipArg.getValue()), std::size_t(onlyArg.getValue())});
     locus::ActionOdometry actionOdometry;
     locus::RawlogReader reader(rawlogArg.getValue());
+    locus::MrptRunOutputs mrptOut(mo);  // a bad output path fails before the trajectory exists
     locus::TumWriter tum(tumArg.getValue());
     std::unique_ptr<locus::StatsCsvWriter> stats;
     if (statsArg.isSet()) stats = std::make_unique<locus::StatsCsvWriter>(statsArg.getValue());
     locus::LidarOdometry odom(params);
-    locus::MrptRunOutputs mrptOut(mo);
     std::unique_ptr<locus::SnapshotTimeLapse> timeLapse;
     if (snapEveryArg.isSet())
     {
