@@ -51,7 +51,7 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   motion_prior: true
   hold_unobserved: true   # where the surfaces observe the pose less than the prior, the prior holds
   odometry_sigma_translation: 0.1   # m per s of prediction (1 cm per scan at 10 Hz)
-  odometry_sigma_rotation: 0.05     # rad per s
+  odometry_sigma_rotation: 0.2      # rad per s (wheel-encoder yaw drifts: 0.05 broke the ACES loop)
   imu_sigma_rotation: 0.02          # rad per s
   acceleration_sigma: 0.5           # m/s^2: constant velocity sigma = dt^2 sqrt(a^2 + a_rms^2),
   angular_acceleration_sigma: 0.5   # rad/s^2   a_rms from the model's last deviation_window steps

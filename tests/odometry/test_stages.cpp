@@ -153,7 +153,8 @@ TEST(MotionPrior, SigmasFollowTheSourceAndTheModelsOwnDeviations)
     p = prior.predict(0.2, 0.4);
     EXPECT_EQ(p.source, locus::PriorSource::Odometry);
     EXPECT_NEAR(p.sigmaTranslation, 0.1 * 0.2, 1e-12);
-    EXPECT_NEAR(p.sigmaRotation, 0.05 * 0.2, 1e-12);
+    EXPECT_NEAR(p.sigmaRotation, sp.odometrySigmaRotation * 0.2, 1e-12);
+    EXPECT_NEAR(p.sigmaRotation, 0.2 * 0.2, 1e-12);  // the default, 0.2 rad per s
 
     // Off: no sigma from any source.
     sp.motionPrior = false;

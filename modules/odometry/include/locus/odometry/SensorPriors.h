@@ -46,7 +46,7 @@ struct SensorPriorParams
     bool holdUnobserved = true;
     /// Wheel/visual odometry: sigma of the predicted motion per second of prediction.
     double odometrySigmaTranslation = 0.1;  ///< m/s
-    double odometrySigmaRotation = 0.05;    ///< rad/s
+    double odometrySigmaRotation = 0.2;     ///< rad/s (encoder yaw of differential drives drifts)
     /// IMU rotation (orientation or integrated gyro): sigma per second of prediction.
     double imuSigmaRotation = 0.02;  ///< rad/s
     /// Constant velocity: a velocity change of a over a step dt moves the pose by about a dt^2, so
