@@ -14,7 +14,8 @@ mrpt::containers::yaml loadYamlFile(const std::string& path);
 /// Parses YAML text with libyaml into the tree YamlSection reads (every scalar as text, a plain
 /// ~ / null as null); `origin` names the source in error messages. Thread-safe, prints nothing.
 /// Throws locus::Error, one line:
-///  - "<origin>:LINE:COL: malformed YAML: <libyaml's problem> (<its context>)" for a syntax error, and for a
+///  - "<origin>:LINE:COL: malformed YAML: <libyaml's problem> (<its context>)" for a syntax error,
+///  and for a
 ///    second document in the text;
 ///  - "<origin>:LINE:COL: key 'a.b.c': duplicated key (line N and again line M)" when a mapping
 ///    holds the same key twice (also spelled differently: "a" and a; sequence items are indexed,
