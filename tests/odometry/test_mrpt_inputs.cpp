@@ -19,24 +19,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "app_runner.h"
 #include "locus_test_data.h"
 
 namespace
 {
-struct Run
-{
-    int status = -1;
-    std::string out;
-};
+using Run = locus::test::AppRun;
 Run runCmd(const std::string& cmd)
 {
-    Run r;
-    std::FILE* p = popen((cmd + " 2>&1 </dev/null").c_str(), "r");
-    std::array<char, 4096> buf{};
-    while (p && std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-    r.status = p ? pclose(p) : -1;
-    if (WIFEXITED(r.status)) r.status = WEXITSTATUS(r.status);
-    return r;
+    return locus::test::runApp(cmd);
 }
 
 Run odometry(const std::string& rawlog, const std::string& args)

@@ -16,25 +16,16 @@
 #include <sstream>
 #include <thread>
 
+#include "app_runner.h"
 #include "locus_test_data.h"
 #include "sequence_runner.h"
 
 namespace
 {
-struct Run
-{
-    int status = -1;
-    std::string out;
-};
+using Run = locus::test::AppRun;
 Run runCmd(const std::string& cmd)
 {
-    Run r;
-    std::FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    std::array<char, 4096> buf{};
-    while (p && std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-    r.status = p ? pclose(p) : -1;
-    if (WIFEXITED(r.status)) r.status = WEXITSTATUS(r.status);
-    return r;
+    return locus::test::runApp(cmd);
 }
 
 /// A small rawlog from real udacity HDL-64E scans (first n), written with the io module.
