@@ -8,9 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 t0=$SECONDS
-scripts/install_deps.sh
+scripts/install_deps.sh --demo
 export PATH=/usr/bin:$PATH  # Debian python3 for the optional ROS packages at configure time
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLOCUS_BUILD_TESTS=OFF >/dev/null
 cmake --build build -j"$(nproc)" --target locus-odometry locus-eval locus-snapshot
 echo "== built in $((SECONDS - t0)) s"
 OUT=${OUT:-out/demo}
