@@ -62,6 +62,25 @@ TEST(OdometryParams, ValuesAreRead)
     EXPECT_DOUBLE_EQ(p.map.windowHalfSize, 30.0);
 }
 
+TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
+{
+    const auto p = locus::parseOdometryParams(
+        "scan_to_scan: {adaptive_gate: true, adaptive_gate_sigmas: 4, "
+        "adaptive_gate_floor_leaves: 1.5}\n"
+        "scan_to_map: {robust_loss: geman_mcclure, robust_scale: 2, "
+        "robust_scale_from_residuals: true}\n",
+        "p.yaml");
+    EXPECT_TRUE(p.scanToScan.adaptiveGate);
+    EXPECT_FALSE(p.scanToMap.adaptiveGate);
+    EXPECT_DOUBLE_EQ(p.scanToScan.gateSigmas, 4.0);
+    EXPECT_DOUBLE_EQ(p.scanToScan.gateFloorLeaves, 1.5);
+    EXPECT_TRUE(p.scanToMap.registration.robustScaleFromResiduals);
+    EXPECT_FALSE(p.scanToScan.registration.robustScaleFromResiduals);
+    EXPECT_EQ(p.scanToMap.registration.robustLoss, locus::RobustLoss::GemanMcClure);
+    const std::string e = errorOf("scan_to_map: {adaptive_gate_sigmas: 0}\n");
+    EXPECT_NE(e.find("key 'scan_to_map.adaptive_gate_sigmas'"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, BadValuesNameTheKeyAndTheRange)
 {
     auto e = errorOf("preprocess:\n  voxel:\n    n_desired: 0\n");

@@ -273,6 +273,138 @@ TEST(Registration, RobustLossRejectsBiasedClutter)
 
 namespace
 {
+/// The scene of RobustLossRejectsBiasedClutter with every coordinate times `scale` (a power of two:
+/// exact in float), clutter 0.3 scale above the floor.
+struct ClutteredScene
+{
+    locus::PointCloud source, target;
+    Eigen::Isometry3d T;
+    ClutteredScene(float scale)
+    {
+        Scene s;
+        T = s.T;
+        T.translation() *= double(scale);
+        target = s.target;
+        source = s.source;
+        for (locus::PointCloud* c : {&target, &source})
+            for (std::size_t i = 0; i < c->size(); i++)
+            {
+                c->x[i] *= scale;
+                c->y[i] *= scale;
+                c->z[i] *= scale;
+            }
+        const Eigen::Isometry3d Ti = T.inverse();
+        std::mt19937 rng(9);
+        std::uniform_real_distribution<float> U(0, 1);
+        for (std::size_t i = 0; i < target.size(); i++)
+            if (target.nz[i] > 0.99f && U(rng) < 0.3f)
+            {
+                const Eigen::Vector3d p =
+                    Ti * Eigen::Vector3d(target.x[i], target.y[i], target.z[i] + 0.3 * scale);
+                const Eigen::Vector3d n = Ti.linear() * Eigen::Vector3d::UnitZ();
+                source.push_back(float(p.x()), float(p.y()), float(p.z()));
+                source.nx.push_back(float(n.x()));
+                source.ny.push_back(float(n.y()));
+                source.nz.push_back(float(n.z()));
+            }
+    }
+};
+}  // namespace
+
+TEST(Registration, RobustScaleFromResidualsFollowsTheScaleOfTheData)
+{
+    // The kernel's scale is read off the residuals, so the estimate does not depend on the units
+    // of the data: the same cluttered scene in metres and times 8 gives the same pose (times 8),
+    // and the clutter is ignored in both. A fixed scale of 0.05 m works in metres only.
+    RegistrationParams p;
+    p.residual = ResidualType::PointToPlane;
+    p.maxIterations = 60;
+    p.solverIterations = 20;
+    p.robustLoss = locus::RobustLoss::GemanMcClure;
+    p.robustScale = 2.0;
+    p.robustScaleFromResiduals = true;
+    Registration reg(1);
+    Eigen::Isometry3d est[2];
+    for (int k = 0; k < 2; k++)
+    {
+        const float scale = k == 0 ? 1.f : 8.f;
+        const ClutteredScene s(scale);
+        RegistrationParams q = p;
+        q.maxCorrespondenceDistance = 1.0 * scale;
+        q.transformationEpsilon = 1e-9 * scale;
+        locus::CloudTarget target(s.target);
+        const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), q);
+        ASSERT_TRUE(r.valid);
+        EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-3 * scale) << "scale " << scale;
+        EXPECT_LT(rotErrDeg(r.T, s.T), 0.01) << "scale " << scale;
+        est[k] = r.T;
+        if (k == 1)
+        {
+            q.robustScaleFromResiduals = false;
+            q.robustScale = 0.05;  // metres: the clutter (2.4 m off) is now inside the kernel
+            const auto fixed = reg.align(s.source, target, Eigen::Isometry3d::Identity(), q);
+            EXPECT_GT((fixed.T.translation() - s.T.translation()).norm(), 1e-2 * scale);
+        }
+    }
+    EXPECT_LT((est[1].translation() / 8.0 - est[0].translation()).norm(), 1e-6);
+    EXPECT_LT(rotErrDeg(est[0], est[1]), 1e-5);
+}
+
+namespace
+{
+/// A k-d tree target that records the squared radius and the point of every query.
+class RecordingTarget final : public locus::RegistrationTarget
+{
+   public:
+    explicit RecordingTarget(const locus::PointCloud& c) : tree_(c) {}
+    std::size_t size() const override { return tree_.size(); }
+    bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override
+    {
+        radii2.push_back(maxDist2);
+        ranges2.push_back(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2]);
+        return tree_.nearest(q, maxDist2, idx, dist2);
+    }
+    Eigen::Vector3d point(std::uint32_t i) const override { return tree_.point(i); }
+    Eigen::Vector3d normal(std::uint32_t i) const override { return tree_.normal(i); }
+    mutable std::vector<float> radii2;  // single-threaded use only
+    mutable std::vector<double> ranges2;
+
+   private:
+    locus::CloudTarget tree_;
+};
+}  // namespace
+
+TEST(Registration, CorrespondenceGateGrowsWithTheRangeOfEachPoint)
+{
+    // gate(a)^2 = d^2 + (g |a|)^2: the first association (identity guess: the query is the source
+    // point itself) asks every point's search for exactly that radius, so far points find
+    // matches a rotation error moved beyond the fixed gate.
+    Scene s;
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 0.2;
+    p.gateRangeGain = 0.05;
+    p.maxIterations = 1;
+    Registration reg(1);
+    RecordingTarget target(s.target);
+    const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), p);
+    ASSERT_GE(target.radii2.size(), s.source.size());
+    double farthest = 0;
+    for (std::size_t i = 0; i < s.source.size(); i++)  // the first association's queries
+    {
+        const double expected = 0.04 + 0.0025 * target.ranges2[i];
+        EXPECT_NEAR(target.radii2[i], expected, 1e-6 * expected) << i;
+        farthest = std::max(farthest, target.ranges2[i]);
+    }
+    EXPECT_GT(std::sqrt(farthest), 8.0);  // the room's far corners: a gate above 0.45 m there
+    // one gate for all (gain 0) keeps more points unmatched at this 0.36 m displacement
+    p.gateRangeGain = 0;
+    RecordingTarget fixedTarget(s.target);
+    const auto f = reg.align(s.source, fixedTarget, Eigen::Isometry3d::Identity(), p);
+    EXPECT_GT(r.correspondences, f.correspondences);
+}
+
+namespace
+{
 /// Exact nearest neighbour by brute force (first minimum in index order), and a record of the
 /// squared search radii registration asks for.
 class BruteForceTarget final : public locus::RegistrationTarget

@@ -64,10 +64,15 @@ void readRegistration(YamlSection s, StageParams& st)
     r.covarianceEpsilon = s.getDouble("covariance_epsilon", r.covarianceEpsilon, 1e-9, 1.0);
     r.robustLoss = s.getEnum("robust_loss", r.robustLoss, kRobustLossNames);
     r.robustScale = s.getDouble("robust_scale", r.robustScale, 1e-6, 1e6);
+    r.robustScaleFromResiduals =
+        s.getBool("robust_scale_from_residuals", r.robustScaleFromResiduals);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxSpeed = s.getDouble("max_speed", st.maxSpeed, 1e-3, 1000.0);
     st.maxAngularSpeed = s.getDouble("max_angular_speed", st.maxAngularSpeed, 1e-3, 1000.0);
     st.gateLeafFactor = s.getDouble("gate_leaf_factor", st.gateLeafFactor, 0.0, 10.0);
+    st.adaptiveGate = s.getBool("adaptive_gate", st.adaptiveGate);
+    st.gateSigmas = s.getDouble("adaptive_gate_sigmas", st.gateSigmas, 0.1, 100.0);
+    st.gateFloorLeaves = s.getDouble("adaptive_gate_floor_leaves", st.gateFloorLeaves, 0.0, 100.0);
     s.finish();
 }
 

@@ -51,15 +51,25 @@ struct ScanMatcher::MapCall
     Eigen::Isometry3d priorPose;  ///< prevPose * predicted motion
     double dt;                    ///< s since the previous scan
     const std::optional<GravityPrior>& gravity;
+    const MotionPrediction& predicted;  ///< the prediction behind priorPose (its sigmas)
 };
 
-/// The stage's settings with its correspondence gate widened to the voxel leaf of the scan.
-RegistrationParams ScanMatcher::gated(const StageParams& s, double leafSize) const
+/// The stage's settings with its correspondence gate: widened to the voxel leaf of the scan, or
+/// (adaptive) the prediction's uncertainty at every point's range.
+RegistrationParams ScanMatcher::gated(const StageParams& s, double leafSize,
+                                      const MotionPrediction& predicted) const
 {
     RegistrationParams r = s.registration;
+    r.planar = planar_;
+    if (s.adaptiveGate && predicted.hasSigma())
+    {
+        r.maxCorrespondenceDistance =
+            std::max(s.gateFloorLeaves * leafSize, s.gateSigmas * predicted.sigmaTranslation);
+        r.gateRangeGain = s.gateSigmas * predicted.sigmaRotation;
+        return r;
+    }
     r.maxCorrespondenceDistance =
         std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * leafSize);
-    r.planar = planar_;
     return r;
 }
 
@@ -79,7 +89,7 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
     RegistrationPriors priors;
     priors.motion = motionPriorOf(predicted, predicted.delta);
     RegistrationResult r =
-        registration_.align(scan, previous_, predicted.delta, gated(s, leafSize), priors);
+        registration_.align(scan, previous_, predicted.delta, gated(s, leafSize, predicted), priors);
     if (priors.motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *priors.motion);
     st.s2sIterations = r.iterations;
     st.s2sCost = r.finalCost;
@@ -105,14 +115,14 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
                                               s.registration.covarianceEpsilon, params_.threads)
             : map;
     const MapCall call{scan,         leafSize, *target, prevPose, prevPose * predicted.delta,
-                       predicted.dt, gravity};
+                       predicted.dt, gravity, predicted};
     const std::optional<PosePrior> motion = motionPriorOf(predicted, call.priorPose);
     RegistrationResult r = alignToMap(call, guess, motion);
     bool ok = acceptable(call, r, motion, st);
     // The lidar disagrees with the odometry/IMU prior: try the lidar's own motion model. If that
     // is consistent, the sensor prior was wrong (jump, freeze, bias): it is rejected (counted).
-    MapCall cv = call;
-    cv.priorPose = prevPose * fallback.delta;
+    MapCall cv{scan,        leafSize, *target, prevPose, prevPose * fallback.delta,
+               predicted.dt, gravity, fallback};
     const MapCall* active = &call;
     if (!ok && isSensorPrior(predicted.source) && fallback.source == PriorSource::ConstantVelocity)
     {
@@ -189,7 +199,7 @@ RegistrationResult ScanMatcher::alignToMap(const MapCall& call, const Eigen::Iso
     priors.motion = motion;
     priors.gravity = call.gravity;
     RegistrationResult r = registration_.align(call.scan, call.target, guess,
-                                               gated(params_.scanToMap, call.leafSize), priors);
+                                               gated(params_.scanToMap, call.leafSize, call.predicted), priors);
     if (motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *motion);
     return r;
 }
@@ -222,7 +232,7 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
         for (int sgn : {1, -1})
             guesses.push_back(yawAbout(call.priorPose, sgn * k * rp.yawStepDeg * M_PI / 180));
     if (rp.tryIdentity) guesses.push_back(call.prevPose);
-    RegistrationParams wide = gated(params_.scanToMap, call.leafSize);
+    RegistrationParams wide = gated(params_.scanToMap, call.leafSize, call.predicted);
     wide.maxCorrespondenceDistance = std::max(
         wide.maxCorrespondenceDistance, params_.scanToScan.registration.maxCorrespondenceDistance);
     if (wide.residual == ResidualType::ClassicGicp) wide.residual = ResidualType::NormalGicp;

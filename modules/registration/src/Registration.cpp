@@ -56,6 +56,7 @@ struct Match
     Eigen::Vector3d a, b;
     Eigen::Matrix3d M;
     std::uint32_t target = 0;  ///< index of b in the target (its normal: the plane information)
+    double e2 = 0;             ///< r^T M r at association (before the robust weight)
 };
 
 using Mat13 = Eigen::Matrix<double, 13, 13>;
@@ -338,6 +339,7 @@ struct Registration::Impl
     std::vector<std::int32_t> corr;  // per source point: target index or -1
     std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
     std::vector<Match> matches;      // compacted, in source order
+    std::vector<double> residuals2;  // scratch: the matches' e^2 for the robust scale
     std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
     QuadraticGicpCost cost;
     Se3Manifold manifold;
@@ -389,8 +391,9 @@ void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Ei
     if (p.robustLoss != RobustLoss::None)
     {
         const Eigen::Vector3d r = m.b - pa;
-        const double e2 = r.dot(m.M * r);
-        m.M *= robustWeight(p.robustLoss, e2, p.robustScale);
+        m.e2 = r.dot(m.M * r);
+        // with a scale from the residuals the weights wait for all of them (associate)
+        if (!p.robustScaleFromResiduals) m.M *= robustWeight(p.robustLoss, m.e2, p.robustScale);
     }
 }
 
@@ -400,8 +403,8 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
     // Correspondences for pose T with the whitening of each frozen (GICP: M_i uses R of T). When
     // warm, each point's search starts bounded by its previous match.
     const std::size_t n = in.source.size();
-    const float maxD2 =
-        static_cast<float>(in.p.maxCorrespondenceDistance * in.p.maxCorrespondenceDistance);
+    const double gate2 = in.p.maxCorrespondenceDistance * in.p.maxCorrespondenceDistance;
+    const double gain2 = in.p.gateRangeGain * in.p.gateRangeGain;
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d tt = T.translation();
     pool.parallelFor(n,
@@ -409,7 +412,9 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
                      {
                          for (std::size_t i = b; i < e; i++)
                          {
-                             const Eigen::Vector3d pa = R * in.source.pointd(i) + tt;
+                             const Eigen::Vector3d a = in.source.pointd(i);
+                             const float maxD2 = static_cast<float>(gate2 + gain2 * a.squaredNorm());
+                             const Eigen::Vector3d pa = R * a + tt;
                              const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
                              std::uint32_t idx;
                              float d2;
@@ -430,6 +435,17 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
             matches.push_back(perPoint[i]);
             sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
         }
+    if (in.p.robustLoss != RobustLoss::None && in.p.robustScaleFromResiduals && !matches.empty())
+    {
+        // the robust residual sigma of this association: the median e^2 over that of chi^2(3)
+        residuals2.resize(matches.size());
+        for (std::size_t k = 0; k < matches.size(); k++) residuals2[k] = matches[k].e2;
+        const auto mid = residuals2.begin() + std::ptrdiff_t(residuals2.size() / 2);
+        std::nth_element(residuals2.begin(), mid, residuals2.end());
+        const double sigma = std::sqrt(std::max(*mid, 1e-18) / 2.366);
+        const double c = in.p.robustScale * sigma;
+        for (Match& m : matches) m.M *= robustWeight(in.p.robustLoss, m.e2, c);
+    }
     res.correspondences = matches.size();
     res.meanDistance = matches.empty() ? 0.0 : sumDist / matches.size();
     return matches.size() >= static_cast<std::size_t>(std::max(in.p.minCorrespondences, 6));

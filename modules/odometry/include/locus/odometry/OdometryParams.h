@@ -25,6 +25,16 @@ struct StageParams
     /// points are voxel centroids, so nearest neighbours of a perfectly aligned scan sit up to
     /// about one leaf apart at coarse leaves (0 disables).
     double gateLeafFactor = 0.0;
+    /// Adaptive correspondence gate (issue 14, item 3; the idea of KISS-ICP's adaptive threshold,
+    /// Vizzo et al. 2023, with the deviation taken from the motion prior): with a predicted motion
+    /// that has sigmas, the gate is the distance a point can be from its match given the
+    /// prediction's uncertainty, gate(a)^2 = (k sigma_t)^2 + (k sigma_r |a|)^2, at least
+    /// gateFloorLeaves voxel leaves (the scan's discretisation). The prediction's sigmas follow the
+    /// model's recent deviations (priors.deviation_window), so the gate is the data's own. Without
+    /// sigmas (first scans, no motion prior) the fixed gate above is used.
+    bool adaptiveGate = false;
+    double gateSigmas = 3.0;       ///< k
+    double gateFloorLeaves = 2.0;  ///< the gate's lower bound in voxel leaves of the scan
 };
 
 struct KeyframeParams

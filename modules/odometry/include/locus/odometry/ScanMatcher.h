@@ -61,7 +61,8 @@ class ScanMatcher
    private:
     struct MapCall;  // one scan-to-submap registration's inputs
     /// The stage's registration settings with its gate scaled by the leaf size, planar or not.
-    RegistrationParams gated(const StageParams& s, double leafSize) const;
+    RegistrationParams gated(const StageParams& s, double leafSize,
+                             const MotionPrediction& predicted) const;
     RegistrationResult alignToMap(const MapCall& call, const Eigen::Isometry3d& guess,
                                   const std::optional<PosePrior>& motion);
     /// Valid, within the step thresholds and consistent with the prior (fills the stats).

@@ -52,6 +52,15 @@ struct RegistrationParams
     double covarianceEpsilon = 1e-3;         ///< eps of the GICP covariances (paper: 0.001)
     RobustLoss robustLoss = RobustLoss::None;
     double robustScale = 1.0;  ///< in units of the whitened residual
+    /// The kernel's scale follows the residuals (issue 14, item 3): at every association it is
+    /// robustScale times the robust residual sigma of the matches, sqrt(median(e^2) / 2.366)
+    /// (2.366: the median of a chi-square with 3 degrees of freedom; e^2 = r^T M r), so the
+    /// kernel widens with a noisy scan and narrows with a clean one instead of being one number.
+    bool robustScaleFromResiduals = false;
+    /// A gate that grows with the source point's range |a|: gate(a)^2 =
+    /// maxCorrespondenceDistance^2 + (gateRangeGain |a|)^2, the displacement a rotation error of
+    /// gateRangeGain rad causes at that range (the adaptive gate; 0 = one gate for every point).
+    double gateRangeGain = 0;
     int minCorrespondences = 20;
     /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
     int classicNeighbours = 20;
