@@ -77,6 +77,16 @@ scan_to_scan:           # paper step 7
   max_speed: 10.0       # m/s: faster steps are rejected (prior kept; the original's 1 m/scan at 10 Hz)
   max_angular_speed: 10.0  # rad/s
   gate_leaf_factor: 0.0 # gate = max(max_correspondence_distance, factor * leaf)
+  # adaptive gate: gate(a)^2 = (k sigma_t)^2 + (k sigma_r |a|)^2 from the prediction's sigmas, at
+  # least floor_leaves leaves, capped by the gate above. Off: protocol 2026-12-22 (issue 14 note):
+  # capped it changes little; uncapped it fixes 3 of 4 tunnel wheel rows but breaks 1 Hz BALM.
+  adaptive_gate: false
+  adaptive_gate_sigmas: 3.0
+  adaptive_gate_floor_leaves: 2.0
+  adaptive_gate_capped: true
+  # robust_scale_from_residuals: true makes the kernel scale robust_scale x the median-based
+  # residual sigma. Not for odometry: it freezes pure-lidar runs (protocol, issue 14 note).
+  robust_scale_from_residuals: false
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -90,6 +100,11 @@ scan_to_map:            # paper step 8
   max_speed: 10.0
   max_angular_speed: 10.0
   gate_leaf_factor: 1.0 # map points are voxel centroids: gate at least one leaf
+  adaptive_gate: false  # as in scan_to_scan
+  adaptive_gate_sigmas: 3.0
+  adaptive_gate_floor_leaves: 2.0
+  adaptive_gate_capped: true
+  robust_scale_from_residuals: false
 
 keyframes:              # paper step 9
   translation: 1.0

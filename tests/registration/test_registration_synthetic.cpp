@@ -335,7 +335,8 @@ TEST(Registration, RobustScaleFromResidualsFollowsTheScaleOfTheData)
         locus::CloudTarget target(s.target);
         const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), q);
         ASSERT_TRUE(r.valid);
-        EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-3 * scale) << "scale " << scale;
+        EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-3 * scale)
+            << "scale " << scale;
         EXPECT_LT(rotErrDeg(r.T, s.T), 0.01) << "scale " << scale;
         est[k] = r.T;
         if (k == 1)
@@ -396,6 +397,16 @@ TEST(Registration, CorrespondenceGateGrowsWithTheRangeOfEachPoint)
         farthest = std::max(farthest, target.ranges2[i]);
     }
     EXPECT_GT(std::sqrt(farthest), 8.0);  // the room's far corners: a gate above 0.45 m there
+    // gateMax bounds it
+    p.gateMax = 0.3;
+    RecordingTarget capped(s.target);
+    reg.align(s.source, capped, Eigen::Isometry3d::Identity(), p);
+    for (std::size_t i = 0; i < s.source.size(); i++)
+    {
+        const double expected = std::min(0.09, 0.04 + 0.0025 * capped.ranges2[i]);
+        EXPECT_NEAR(capped.radii2[i], expected, 1e-6 * expected) << i;
+    }
+    p.gateMax = 0;
     // one gate for all (gain 0) keeps more points unmatched at this 0.36 m displacement
     p.gateRangeGain = 0;
     RecordingTarget fixedTarget(s.target);

@@ -73,6 +73,7 @@ void readRegistration(YamlSection s, StageParams& st)
     st.adaptiveGate = s.getBool("adaptive_gate", st.adaptiveGate);
     st.gateSigmas = s.getDouble("adaptive_gate_sigmas", st.gateSigmas, 0.1, 100.0);
     st.gateFloorLeaves = s.getDouble("adaptive_gate_floor_leaves", st.gateFloorLeaves, 0.0, 100.0);
+    st.gateCapped = s.getBool("adaptive_gate_capped", st.gateCapped);
     s.finish();
 }
 

@@ -61,15 +61,19 @@ RegistrationParams ScanMatcher::gated(const StageParams& s, double leafSize,
 {
     RegistrationParams r = s.registration;
     r.planar = planar_;
+    const double fixedGate = std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * leafSize);
+    r.maxCorrespondenceDistance = fixedGate;
     if (s.adaptiveGate && predicted.hasSigma())
     {
         r.maxCorrespondenceDistance =
             std::max(s.gateFloorLeaves * leafSize, s.gateSigmas * predicted.sigmaTranslation);
         r.gateRangeGain = s.gateSigmas * predicted.sigmaRotation;
-        return r;
+        if (s.gateCapped)
+        {
+            r.maxCorrespondenceDistance = std::min(r.maxCorrespondenceDistance, fixedGate);
+            r.gateMax = fixedGate;
+        }
     }
-    r.maxCorrespondenceDistance =
-        std::max(r.maxCorrespondenceDistance, s.gateLeafFactor * leafSize);
     return r;
 }
 
@@ -88,8 +92,8 @@ Eigen::Isometry3d ScanMatcher::scanToScan(const RegistrationSource& scan, double
     if (!s.enabled) return predicted.delta;
     RegistrationPriors priors;
     priors.motion = motionPriorOf(predicted, predicted.delta);
-    RegistrationResult r =
-        registration_.align(scan, previous_, predicted.delta, gated(s, leafSize, predicted), priors);
+    RegistrationResult r = registration_.align(scan, previous_, predicted.delta,
+                                               gated(s, leafSize, predicted), priors);
     if (priors.motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *priors.motion);
     st.s2sIterations = r.iterations;
     st.s2sCost = r.finalCost;
@@ -114,15 +118,15 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
             ? mapCovariances_.withCovariances(map, params_.preprocess.normals.k,
                                               s.registration.covarianceEpsilon, params_.threads)
             : map;
-    const MapCall call{scan,         leafSize, *target, prevPose, prevPose * predicted.delta,
-                       predicted.dt, gravity, predicted};
+    const MapCall call{scan,         leafSize, *target,  prevPose, prevPose * predicted.delta,
+                       predicted.dt, gravity,  predicted};
     const std::optional<PosePrior> motion = motionPriorOf(predicted, call.priorPose);
     RegistrationResult r = alignToMap(call, guess, motion);
     bool ok = acceptable(call, r, motion, st);
     // The lidar disagrees with the odometry/IMU prior: try the lidar's own motion model. If that
     // is consistent, the sensor prior was wrong (jump, freeze, bias): it is rejected (counted).
-    MapCall cv{scan,        leafSize, *target, prevPose, prevPose * fallback.delta,
-               predicted.dt, gravity, fallback};
+    MapCall cv{scan,         leafSize, *target, prevPose, prevPose * fallback.delta,
+               predicted.dt, gravity,  fallback};
     const MapCall* active = &call;
     if (!ok && isSensorPrior(predicted.source) && fallback.source == PriorSource::ConstantVelocity)
     {
@@ -198,8 +202,9 @@ RegistrationResult ScanMatcher::alignToMap(const MapCall& call, const Eigen::Iso
     RegistrationPriors priors;
     priors.motion = motion;
     priors.gravity = call.gravity;
-    RegistrationResult r = registration_.align(call.scan, call.target, guess,
-                                               gated(params_.scanToMap, call.leafSize, call.predicted), priors);
+    RegistrationResult r =
+        registration_.align(call.scan, call.target, guess,
+                            gated(params_.scanToMap, call.leafSize, call.predicted), priors);
     if (motion && params_.priors.holdUnobserved) holdUnobservedDirections(r, *motion);
     return r;
 }

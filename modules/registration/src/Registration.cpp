@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -405,6 +406,8 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
     const std::size_t n = in.source.size();
     const double gate2 = in.p.maxCorrespondenceDistance * in.p.maxCorrespondenceDistance;
     const double gain2 = in.p.gateRangeGain * in.p.gateRangeGain;
+    const double cap2 =
+        in.p.gateMax > 0 ? in.p.gateMax * in.p.gateMax : std::numeric_limits<double>::infinity();
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d tt = T.translation();
     pool.parallelFor(n,
@@ -413,7 +416,8 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
                          for (std::size_t i = b; i < e; i++)
                          {
                              const Eigen::Vector3d a = in.source.pointd(i);
-                             const float maxD2 = static_cast<float>(gate2 + gain2 * a.squaredNorm());
+                             const float maxD2 = static_cast<float>(
+                                 std::min(cap2, gate2 + gain2 * a.squaredNorm()));
                              const Eigen::Vector3d pa = R * a + tt;
                              const float q[3] = {float(pa.x()), float(pa.y()), float(pa.z())};
                              std::uint32_t idx;

@@ -35,6 +35,9 @@ struct StageParams
     bool adaptiveGate = false;
     double gateSigmas = 3.0;       ///< k
     double gateFloorLeaves = 2.0;  ///< the gate's lower bound in voxel leaves of the scan
+    /// The fixed gate above bounds the adaptive one: without a robust kernel an uncapped gate
+    /// lets every far point match something when the prediction is weak (1 Hz steps).
+    bool gateCapped = true;
 };
 
 struct KeyframeParams

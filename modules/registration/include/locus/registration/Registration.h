@@ -61,6 +61,8 @@ struct RegistrationParams
     /// maxCorrespondenceDistance^2 + (gateRangeGain |a|)^2, the displacement a rotation error of
     /// gateRangeGain rad causes at that range (the adaptive gate; 0 = one gate for every point).
     double gateRangeGain = 0;
+    /// Upper bound of that growing gate (m); 0 = none.
+    double gateMax = 0;
     int minCorrespondences = 20;
     /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
     int classicNeighbours = 20;
