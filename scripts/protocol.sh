@@ -159,7 +159,7 @@ done
 mkdir -p "$OUT/inputs"
 
 # Pure-lidar parameters: the same file with the odometry and IMU priors off.
-LIDAR_PARAMS=$OUT/inputs/params_pure_lidar.yaml
+LIDAR_PARAMS=$OUT/params_pure_lidar.yaml  # not in inputs/: runs may share one inputs folder
 for key in use_odometry use_imu; do
   grep -Eq "^[[:space:]]+$key:[[:space:]]*(true|false)" "$PARAMS" ||
     die "$PARAMS: key 'priors.$key' missing: the pure-lidar rows need it to switch the prior off"
