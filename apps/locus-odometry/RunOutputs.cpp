@@ -48,7 +48,8 @@ MrptRunOutputs::MrptRunOutputs(const MrptOutputOptions& options) : options_(opti
 {
     if (!options_.rawlog.empty()) rawlog_ = std::make_unique<RawlogWriter>(options_.rawlog);
     if (!options_.simplemap.empty())
-        simplemap_.emplace(options_.keyframeObservation, "LOCUS_KEYFRAME");
+        simplemap_.emplace(options_.keyframeObservation, "LOCUS_KEYFRAME",
+                           options_.simplemap + ".keyframes.tmp");
     if (!options_.globalMap.empty())
     {
         const std::string ext = std::filesystem::path(options_.globalMap).extension().string();

@@ -3,10 +3,11 @@
 // observations2map, RawLogViewer and MOLA read) and pose observations for a pose-annotated
 // rawlog (mrpt::obs::CObservationRobotPose, what rawlog-edit --export-txt lists).
 #include <locus/common/PointCloud.h>
-#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/io/CFileOutputStream.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
 
+#include <memory>
 #include <string>
 
 namespace locus
@@ -25,25 +26,33 @@ enum class KeyframeObservation
 
 /// The simplemap of a run: one (pose PDF, sensory frame) pair per keyframe; the frame holds the
 /// keyframe's body-frame cloud (sensorPose identity: the points are already in the body frame)
-/// and the pose is T_world_body with its covariance. Memory: the keyframe clouds (12 bytes a
-/// point), as the simplemap itself. Not thread-safe.
+/// and the pose is T_world_body with its covariance. Memory stays bounded: each keyframe is
+/// serialized to a spool file on disk when it is added, and save() writes the CSimpleMap archive
+/// around the spooled pairs (the bytes MRPT's own `archive << CSimpleMap` writes). Not
+/// thread-safe.
 class KeyframeSimplemap
 {
    public:
-    KeyframeSimplemap(KeyframeObservation type, std::string sensorLabel);
+    /// Opens the spool file (deleted by save() and by the destructor); throws locus::Error
+    /// naming it when it cannot be created.
+    KeyframeSimplemap(KeyframeObservation type, std::string sensorLabel, std::string spoolPath);
+    ~KeyframeSimplemap();
+    KeyframeSimplemap(const KeyframeSimplemap&) = delete;
+    KeyframeSimplemap& operator=(const KeyframeSimplemap&) = delete;
 
     void add(const mrpt::poses::CPose3DPDFGaussian& T_world_body, const PointCloud& body,
              double stamp);
-    std::size_t size() const { return map_.size(); }
-    const mrpt::maps::CSimpleMap& simplemap() const { return map_; }
+    std::size_t size() const { return count_; }
     /// Writes the gzip-compressed .simplemap to PATH.tmp, then renames it to PATH (an interrupted
-    /// write leaves no half file). Throws locus::Error naming the file.
-    void save(const std::string& path) const;
+    /// write leaves no half file). Throws locus::Error naming the file. Once only.
+    void save(const std::string& path);
 
    private:
     KeyframeObservation type_;
     std::string label_;
-    mrpt::maps::CSimpleMap map_;
+    std::string spoolPath_;
+    std::unique_ptr<mrpt::io::CFileOutputStream> spool_;
+    std::size_t count_ = 0;
 };
 
 /// A CObservationRobotPose holding T_world_body with its covariance (MRPT order x y z yaw pitch
