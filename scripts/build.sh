@@ -5,5 +5,6 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
 # Debian ROS packages (bag2rawlog) run Debian python3 at configure time: /usr/bin first.
 export PATH=/usr/bin:$PATH
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} "$@" >/dev/null
+# Tests ON explicitly: scripts/demo.sh configures build/ without them, and CMake would keep that.
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} -DLOCUS_BUILD_TESTS=ON "$@" >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"
