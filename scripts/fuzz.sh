@@ -39,12 +39,21 @@ for t in "${TARGETS[@]}"; do
   # (tests/reliability/fuzz_regressions/rawlog/), so the rawlog target runs in fork mode and
   # only counts such inputs (and slow ones); crashes and sanitizer reports still fail.
   [ "$t" = fuzz_rawlog ] && extra=(-fork=1 -ignore_ooms=1 -ignore_timeouts=1 -ignore_crashes=0)
-  if "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=30 -rss_limit_mb=2048 \
-       -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" "${extra[@]}" \
-       "$work" "$seeds" >"$log" 2>&1; then
-    status=ok
-  else
-    status=FAILED
+  # A hard wall-clock bound (the time budget plus 2 min for the last inputs and the final
+  # merge): a target stuck where libFuzzer's own limits cannot end it must not hold CI up. Fork
+  # mode does not always obey -max_total_time (google/sanitizers#1127, open); a CI run timed out
+  # at 5400 s inside fuzz_rawlog. `timeout` signals the whole process group, the fork
+  # mode's child jobs included. Exit 124/137: the bound was hit, reported as such below.
+  rc=0
+  timeout --kill-after=15 $((SECONDS_EACH + 120)) \
+    "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=30 -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" "${extra[@]}" \
+    "$work" "$seeds" >"$log" 2>&1 || rc=$?
+  status=ok
+  [ "$rc" -ne 0 ] && status=FAILED
+  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
+    echo "[fuzz] $t: still running $((SECONDS_EACH + 120)) s after it started (its budget: $SECONDS_EACH s): stopped"
+    tail -5 "$log" | sed 's/^/[fuzz]   /'
   fi
   if [ "$t" = fuzz_rawlog ]; then
     # Fork mode: judged by its last "oom/timeout/crash: O/T/C" line (the exit code also reflects
