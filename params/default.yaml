@@ -22,6 +22,10 @@ preprocess:
   normals:
     k: 20               # PCA neighbours (paper step 5)
     radius: 0.0         # 0 = pure kNN
+    # tilt_variance: also each normal's angular variance from its own neighbourhood's noise
+    # (PCA perturbation: l_j l3 / (m (l_j - l3)^2), j = 1, 2); a neighbourhood on one lidar ring
+    # (collinear) gets an unknown normal. Used by the stages' normal_tilt. Off: issue-14 note.
+    tilt_variance: false
 
 body_filter:            # paper step 3: negative crop box (robot's own points), yaw about body z
   enabled: false
@@ -87,6 +91,11 @@ scan_to_scan:           # paper step 7
   # robust_scale_from_residuals: true makes the kernel scale robust_scale x the median-based
   # residual sigma. Not for odometry: it freezes pure-lidar runs (protocol, issue 14 note).
   robust_scale_from_residuals: false
+  # normal_tilt (needs preprocess.normals.tilt_variance): widen each covariance along its
+  # normal by tilt x |offset|^2, the most a normal that far off can move its plane's distance.
+  # Off: protocol 2026-12-22 (issue-14 note): in scan_to_map it cuts the pure-lidar tunnels'
+  # drift 2-10x but the wheel-odometry tunnels follow the wheels' slip more (+10-25 %).
+  normal_tilt: false
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -105,6 +114,7 @@ scan_to_map:            # paper step 8
   adaptive_gate_floor_leaves: 2.0
   adaptive_gate_capped: true
   robust_scale_from_residuals: false
+  normal_tilt: false
 
 keyframes:              # paper step 9
   translation: 1.0

@@ -81,6 +81,24 @@ TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
     EXPECT_NE(e.find("key 'scan_to_map.adaptive_gate_sigmas'"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, NormalTiltKeysAreReadAndNeedTheTilts)
+{
+    const auto p = locus::parseOdometryParams(
+        "preprocess: {normals: {tilt_variance: true}}\nscan_to_map: {normal_tilt: true}\n",
+        "p.yaml");
+    EXPECT_TRUE(p.preprocess.normals.tilt_variance);
+    EXPECT_TRUE(p.scanToMap.registration.normalTilt);
+    EXPECT_FALSE(p.scanToScan.registration.normalTilt);
+    const auto d = locus::OdometryParams::defaults();
+    EXPECT_FALSE(d.preprocess.normals.tilt_variance);
+    EXPECT_FALSE(d.scanToMap.registration.normalTilt);
+    const std::string e = errorOf("scan_to_scan: {normal_tilt: true}\n");
+    EXPECT_NE(e.find("p.yaml: key 'scan_to_scan.normal_tilt': needs "
+                     "preprocess.normals.tilt_variance"),
+              std::string::npos)
+        << e;
+}
+
 TEST(OdometryParams, BadValuesNameTheKeyAndTheRange)
 {
     auto e = errorOf("preprocess:\n  voxel:\n    n_desired: 0\n");

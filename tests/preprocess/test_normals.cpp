@@ -235,3 +235,67 @@ TEST(NormalEstimator, BitIdenticalForOneAndTwoThreadsOnARealScan)
     ASSERT_EQ(c1.size(), c2.size());
     for (std::size_t i = 0; i < c1.size(); i++) EXPECT_TRUE(c1[i] == c2[i]) << i;
 }
+
+TEST(NormalEstimator, TiltVarianceMatchesTheSpreadOfTheNormalsOverNoise)
+{
+    // One 20-point patch per trial (k = 20: every point's neighbourhood is the whole patch),
+    // 0.6 m x 0.2 m so that both in-plane terms count, 1 cm noise along the normal. The
+    // first-order prediction must match the observed mean squared tilt angle over the trials.
+    const Eigen::Vector3d u = Eigen::Vector3d(1, 0, 0.3).normalized();
+    const Eigen::Vector3d v = Eigen::Vector3d(0, 1, -0.5).normalized();
+    const Eigen::Vector3d truth = u.cross(v).normalized();
+    locus::NormalEstimatorParams p;
+    p.tilt_variance = true;
+    locus::NormalEstimator ne(p);
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> U(-0.5, 0.5);
+    std::normal_distribution<double> G(0.0, 0.01);
+    double observed = 0, predicted = 0;
+    const int trials = 4000;
+    for (int t = 0; t < trials; t++)
+    {
+        locus::PointCloud c;
+        for (int i = 0; i < 20; i++)
+        {
+            const Eigen::Vector3d q = 0.6 * U(rng) * u + 0.2 * U(rng) * v + G(rng) * truth;
+            c.push_back(float(q.x()), float(q.y()), float(q.z()));
+        }
+        ne.compute(c, (2.0 * truth).cast<float>());
+        ASSERT_TRUE(c.hasTilt());
+        const double a = angleDeg(c.normald(0), truth) * kDeg;
+        observed += a * a;
+        predicted += c.tilt[0];
+    }
+    const double ratio = predicted / observed;
+    std::printf("tilt variance: predicted %.3e rad^2, observed %.3e rad^2 (ratio %.3f)\n",
+                predicted / trials, observed / trials, ratio);
+    EXPECT_GT(ratio, 0.7);
+    EXPECT_LT(ratio, 1.3);
+}
+
+TEST(NormalEstimator, TiltOfACollinearNeighbourhoodIsLargeAndOffClearsTheChannel)
+{
+    // A single lidar ring seen on a wall (points on a line, 1 cm noise across it): its PCA
+    // "normal" is a guess; a 1 m x 1 m patch with the same noise has a well-defined one.
+    std::mt19937 rng(23);
+    std::normal_distribution<double> G(0.0, 0.01);
+    locus::PointCloud line;
+    for (int i = 0; i < 20; i++) line.push_back(float(0.05 * i), float(G(rng)), float(G(rng)));
+    locus::PointCloud plane = planePatch({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 20, 1.0, 0.01, 29);
+    locus::NormalEstimatorParams p;
+    p.tilt_variance = true;
+    locus::NormalEstimator ne(p);
+    ne.compute(line, Eigen::Vector3f(0, 0, 5));
+    ne.compute(plane, Eigen::Vector3f(0, 0, 5));
+    ASSERT_TRUE(line.hasTilt());
+    ASSERT_TRUE(plane.hasTilt());
+    std::printf("tilt variance: line %.3g rad^2, plane %.3g rad^2\n", line.tilt[0], plane.tilt[0]);
+    EXPECT_GT(line.tilt[0], 0.02f);
+    EXPECT_LE(line.tilt[0], locus::kMaxTilt);
+    EXPECT_GT(line.tilt[0], 50.0f * plane.tilt[0]);
+    EXPECT_GT(plane.tilt[0], 0.0f);
+    locus::NormalEstimator plain;  // tilt_variance off: the channel is cleared
+    plain.compute(plane, Eigen::Vector3f(0, 0, 5));
+    EXPECT_TRUE(plane.tilt.empty());
+    plane.checkConsistent();
+}

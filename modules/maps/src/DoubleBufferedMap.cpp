@@ -22,6 +22,7 @@ void appendPoint(PointCloud& out, const PointCloud& in, std::size_t i)
     out.nx.push_back(in.nx[i]);
     out.ny.push_back(in.ny[i]);
     out.nz.push_back(in.nz[i]);
+    detail::appendTilt(out, in, i);
 }
 
 void reserveWithNormals(PointCloud& c, std::size_t n)
@@ -127,7 +128,7 @@ double threadCpuSeconds()
 std::size_t cloudBytes(const PointCloud& c)
 {
     std::size_t b = 0;
-    for (const auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz, &c.intensity, &c.time})
+    for (const auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz, &c.tilt, &c.intensity, &c.time})
         b += v->capacity() * sizeof(float);
     return b;
 }
@@ -136,6 +137,7 @@ void filterInPlace(PointCloud& c, const std::optional<Eigen::AlignedBox3d>& keep
                    const std::vector<DoubleBufferedMap::Removal>& rem)
 {
     std::size_t w = 0;
+    const bool withTilt = c.hasTilt();
     for (std::size_t i = 0; i < c.size(); i++)
     {
         if (removed(c, i, keep, rem)) continue;
@@ -145,9 +147,11 @@ void filterInPlace(PointCloud& c, const std::optional<Eigen::AlignedBox3d>& keep
         c.nx[w] = c.nx[i];
         c.ny[w] = c.ny[i];
         c.nz[w] = c.nz[i];
+        if (withTilt) c.tilt[w] = c.tilt[i];
         w++;
     }
     for (auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz}) v->resize(w);
+    if (withTilt) c.tilt.resize(w);
 }
 }  // namespace
 

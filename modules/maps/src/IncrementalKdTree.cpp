@@ -71,6 +71,7 @@ void IncrementalKdTree::clear()
 {
     nodes_.clear();
     normals_.clear();
+    anyTilt_ = false;
     free_.clear();
     root_ = kNil;
 }
@@ -85,7 +86,8 @@ std::size_t IncrementalKdTree::nodeCount() const
     return root_ == kNil ? 0 : nodes_[root_].size;
 }
 
-std::uint32_t IncrementalKdTree::allocNode(const float* p, const float* n, std::uint8_t axis)
+std::uint32_t IncrementalKdTree::allocNode(const float* p, const float* n, float tilt,
+                                           std::uint8_t axis)
 {
     std::uint32_t i;
     if (!free_.empty())
@@ -98,16 +100,17 @@ std::uint32_t IncrementalKdTree::allocNode(const float* p, const float* n, std::
         if (nodes_.size() >= kNil) throw Error("IncrementalKdTree: too many nodes");
         i = static_cast<std::uint32_t>(nodes_.size());
         nodes_.emplace_back();
-        normals_.resize(normals_.size() + 3);
+        normals_.resize(normals_.size() + kSlot);
     }
     Node& nd = nodes_[i];
     nd = Node();
     for (int a = 0; a < 3; a++)
     {
         nd.p[a] = p[a];
-        normals_[3 * std::size_t(i) + a] = n[a];
+        normals_[kSlot * std::size_t(i) + a] = n[a];
         nd.lo[a] = nd.hi[a] = p[a];
     }
+    normals_[kSlot * std::size_t(i) + 3] = tilt;
     nd.axis = axis;
     return i;
 }
@@ -236,16 +239,16 @@ std::uint32_t IncrementalKdTree::buildBalanced(std::size_t b, std::size_t e)
     return n;
 }
 
-void IncrementalKdTree::insertRaw(const float* p, const float* nrm)
+void IncrementalKdTree::insertRaw(const float* p, const float* nrm, float tilt)
 {
     if (root_ == kNil)
     {
-        root_ = allocNode(p, nrm, 0);
+        root_ = allocNode(p, nrm, tilt, 0);
         return;
     }
     // Allocate first: the pool may grow, references below stay valid.
     std::uint32_t cur = root_;
-    const std::uint32_t leaf = allocNode(p, nrm, 0);
+    const std::uint32_t leaf = allocNode(p, nrm, tilt, 0);
     path_.clear();
     for (;;)
     {
@@ -286,7 +289,7 @@ void IncrementalKdTree::insertRaw(const float* p, const float* nrm)
     }
 }
 
-bool IncrementalKdTree::insert(const float* p, const float* n)
+bool IncrementalKdTree::insert(const float* p, const float* n, float tilt)
 {
     if (params_.downsampleLeaf > 0 && root_ != kNil)
     {
@@ -315,7 +318,8 @@ bool IncrementalKdTree::insert(const float* p, const float* n)
             removeRegion(cell);
         }
     }
-    insertRaw(p, n);
+    if (tilt != 0.0f) anyTilt_ = true;
+    insertRaw(p, n, tilt);
     return true;
 }
 
@@ -546,6 +550,7 @@ void IncrementalKdTree::exportPoints(PointCloud& out) const
             out.nx.push_back(nn[0]);
             out.ny.push_back(nn[1]);
             out.nz.push_back(nn[2]);
+            if (anyTilt_) out.tilt.push_back(nn[3]);
         }
         if (nd.left != kNil) st.push_back(nd.left);
         if (nd.right != kNil) st.push_back(nd.right);

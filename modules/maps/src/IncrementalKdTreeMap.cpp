@@ -27,12 +27,13 @@ void IncrementalKdTreeMap::insert(const PointCloud& pts)
     if (pts.empty()) return;
     detail::requireNormals(pts, "IncrementalKdTreeMap::insert");
     window_.ensureCentered();
+    const bool withTilt = pts.hasTilt();
     for (std::size_t i = 0; i < pts.size(); i++)
     {
         if (!window_.contains(pts.x[i], pts.y[i], pts.z[i])) continue;
         const float p[3] = {pts.x[i], pts.y[i], pts.z[i]};
         const float n[3] = {pts.nx[i], pts.ny[i], pts.nz[i]};
-        tree_.insert(p, n);
+        tree_.insert(p, n, withTilt ? pts.tilt[i] : 0.0f);
     }
 }
 

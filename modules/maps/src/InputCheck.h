@@ -16,4 +16,18 @@ inline void requireNormals(const PointCloud& c, const char* who)
         throw Error(std::string(who) + ": the cloud has no normals (nx/ny/nz must have " +
                     std::to_string(n) + " elements each)");
 }
+
+/// Appends point i's normal tilt to `out`, whose coordinates already hold that point: a map keeps
+/// a tilt channel only once a cloud with tilts came in (earlier points then get 0, exact), and
+/// points of clouds without tilts get 0.
+inline void appendTilt(PointCloud& out, const PointCloud& in, std::size_t i)
+{
+    if (in.hasTilt())
+    {
+        out.tilt.resize(out.x.size() - 1, 0.0f);
+        out.tilt.push_back(in.tilt[i]);
+    }
+    else if (!out.tilt.empty())
+        out.tilt.push_back(0.0f);
+}
 }  // namespace locus::detail

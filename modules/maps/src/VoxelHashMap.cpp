@@ -35,6 +35,7 @@ class VoxelHashMap::View final : public RegistrationTarget
         const float* n = m_.normalAt(i);
         return {n[0], n[1], n[2]};
     }
+    double normalTilt(std::uint32_t i) const override { return m_.tiltAt(i); }
 
    private:
     const VoxelHashMap& m_;
@@ -152,7 +153,7 @@ void VoxelHashMap::cellBounds(const std::int32_t* k, float* lo, float* hi) const
     }
 }
 
-void VoxelHashMap::insertPoint(const float* p, const float* n)
+void VoxelHashMap::insertPoint(const float* p, const float* n, float tilt)
 {
     std::int32_t k[3];
     cellOf(p, k);
@@ -183,6 +184,8 @@ void VoxelHashMap::insertPoint(const float* p, const float* n)
         rec.p[a] = p[a];
         rec.n[a] = n[a];
     }
+    rec.tilt = tilt;
+    if (tilt != 0.0f) anyTilt_ = true;
     rec.next = s.head;
     s.head = r;
     s.count++;
@@ -194,12 +197,13 @@ void VoxelHashMap::insert(const PointCloud& pts)
     if (pts.empty()) return;
     detail::requireNormals(pts, "VoxelHashMap::insert");
     window_.ensureCentered();
+    const bool withTilt = pts.hasTilt();
     for (std::size_t i = 0; i < pts.size(); i++)
     {
         if (!window_.contains(pts.x[i], pts.y[i], pts.z[i])) continue;
         const float p[3] = {pts.x[i], pts.y[i], pts.z[i]};
         const float n[3] = {pts.nx[i], pts.ny[i], pts.nz[i]};
-        insertPoint(p, n);
+        insertPoint(p, n, withTilt ? pts.tilt[i] : 0.0f);
     }
 }
 
@@ -511,6 +515,7 @@ void VoxelHashMap::exportPoints(PointCloud& out)
             out.nx.push_back(pr.n[0]);
             out.ny.push_back(pr.n[1]);
             out.nz.push_back(pr.n[2]);
+            if (anyTilt_) out.tilt.push_back(pr.tilt);
         }
     }
 }
@@ -518,7 +523,7 @@ void VoxelHashMap::exportPoints(PointCloud& out)
 MapMemory VoxelHashMap::memory() const
 {
     MapMemory m;
-    m.points = pool_.capacity() * 6 * sizeof(float);
+    m.points = pool_.capacity() * 7 * sizeof(float);
     m.index = pool_.capacity() * sizeof(std::uint32_t) + table_.capacity() * sizeof(Slot);
     m.buffers = scratch_.capacity() * sizeof(Slot) + sizeof(View);
     return m;

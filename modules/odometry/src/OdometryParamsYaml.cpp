@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace locus
 {
@@ -66,6 +67,7 @@ void readRegistration(YamlSection s, StageParams& st)
     r.robustScale = s.getDouble("robust_scale", r.robustScale, 1e-6, 1e6);
     r.robustScaleFromResiduals =
         s.getBool("robust_scale_from_residuals", r.robustScaleFromResiduals);
+    r.normalTilt = s.getBool("normal_tilt", r.normalTilt);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxSpeed = s.getDouble("max_speed", st.maxSpeed, 1e-3, 1000.0);
     st.maxAngularSpeed = s.getDouble("max_angular_speed", st.maxAngularSpeed, 1e-3, 1000.0);
@@ -95,6 +97,7 @@ void readNormals(YamlSection n, NormalEstimatorParams& ne)
 {
     ne.k = n.getInt("k", ne.k, 3, 200);
     ne.radius = n.getDouble("radius", ne.radius, 0.0, 100.0);
+    ne.tilt_variance = n.getBool("tilt_variance", ne.tilt_variance);
     n.finish();
 }
 
@@ -237,6 +240,12 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     readMap(top.section("map"), p.map);
     readRecovery(top.section("recovery"), p.recovery);
     top.finish();
+    for (const auto& [stage, name] :
+         {std::pair{&p.scanToScan, "scan_to_scan"}, std::pair{&p.scanToMap, "scan_to_map"}})
+        if (stage->registration.normalTilt && !p.preprocess.normals.tilt_variance)
+            throw Error(origin + ": key '" + name +
+                        ".normal_tilt': needs preprocess.normals.tilt_variance: true (the normals' "
+                        "tilts are computed there)");
     p.validate();
     return p;
 }

@@ -251,6 +251,7 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
         subset_.nx.push_back(cloud.nx[i]);
         subset_.ny.push_back(cloud.ny[i]);
         subset_.nz.push_back(cloud.nz[i]);
+        if (cloud.hasTilt()) subset_.tilt.push_back(cloud.tilt[i]);
     }
     RegistrationParams quick = wide;
     quick.maxIterations = rp.hypothesisIterations;

@@ -15,7 +15,8 @@ std::size_t BodyFilter::filter(PointCloud& c) const
 {
     if (!p_.enabled) return 0;
     const float cy = float(std::cos(p_.yaw)), sy = float(std::sin(p_.yaw));
-    const bool withN = c.hasNormals(), withI = c.hasIntensity(), withT = c.hasTime();
+    const bool withN = c.hasNormals(), withV = c.hasTilt(), withI = c.hasIntensity(),
+               withT = c.hasTime();
     std::size_t w = 0;
     const std::size_t n = c.size();
     for (std::size_t i = 0; i < n; i++)
@@ -35,6 +36,7 @@ std::size_t BodyFilter::filter(PointCloud& c) const
             c.nx[w] = c.nx[i];
             c.ny[w] = c.ny[i];
             c.nz[w] = c.nz[i];
+            if (withV) c.tilt[w] = c.tilt[i];
         }
         if (withI) c.intensity[w] = c.intensity[i];
         if (withT) c.time[w] = c.time[i];

@@ -16,6 +16,15 @@ namespace
 /// Middle / largest eigenvalue ratio below which a neighbourhood is collinear (no normal).
 constexpr double kDegenerateRatio = 1e-6;
 
+/// Variance of the normal's tilt towards an in-plane eigenvector of eigenvalue lj, for the normal
+/// of eigenvalue l3 <= lj of an m-point neighbourhood (first-order eigenvector perturbation).
+double tiltTowards(double lj, double l3, std::size_t m)
+{
+    const double gap = lj - l3;
+    if (!(gap > 0)) return double(kMaxTilt);
+    return lj * l3 / (double(m) * gap * gap);
+}
+
 /// Neighbourhood covariance about its mean (1/n), in double, points taken relative to the first
 /// one for accuracy far from the origin.
 Eigen::Matrix3d covarianceOf(const PointCloud& c, const std::uint32_t* idx, std::size_t n)
@@ -91,10 +100,15 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
     const std::size_t n = cloud.size();
     const std::size_t k = std::size_t(params_.k);
     const bool withCurv = params_.compute_curvature;
+    const bool withTilt = params_.tilt_variance;
     cloud.nx.resize(n);
     cloud.ny.resize(n);
     cloud.nz.resize(n);
     flags_.assign(n, 0);
+    if (withTilt)
+        cloud.tilt.assign(n, kMaxTilt);
+    else
+        cloud.tilt.clear();
     if (withCurv)
         curvature_.assign(n, 0.0f);
     else
@@ -132,6 +146,9 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
                         ok = nrm.allFinite();
                         if (ok && withCurv)
                             curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1)));
+                        if (ok && withTilt)
+                            cloud.tilt[i] = float(std::min(
+                                double(kMaxTilt), tiltTowards(ev(1), std::max(0.0, ev(0)), m)));
                     }
                 }
                 else if (m >= 3)
@@ -145,6 +162,13 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
                         ok = nrm.allFinite();
                         if (ok && withCurv)
                             curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
+                        if (ok && withTilt)
+                        {
+                            const double l3 = std::max(0.0, ev(0));
+                            cloud.tilt[i] =
+                                float(std::min(double(kMaxTilt), tiltTowards(ev(1), l3, m) +
+                                                                     tiltTowards(ev(2), l3, m)));
+                        }
                     }
                 }
                 if (!ok)

@@ -23,7 +23,8 @@ std::size_t RangeFilter::filter(PointCloud& cloud)
     droppedInvalid_ = droppedNear_ = droppedFar_ = 0;
     const double min2 = params_.min_range * params_.min_range;
     const double max2 = params_.max_range * params_.max_range;
-    const bool withI = cloud.hasIntensity(), withT = cloud.hasTime(), withN = cloud.hasNormals();
+    const bool withI = cloud.hasIntensity(), withT = cloud.hasTime(), withN = cloud.hasNormals(),
+               withV = cloud.hasTilt();
     const std::size_t n = cloud.size();
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n; i++)
@@ -58,6 +59,7 @@ std::size_t RangeFilter::filter(PointCloud& cloud)
                 cloud.nx[kept] = cloud.nx[i];
                 cloud.ny[kept] = cloud.ny[i];
                 cloud.nz[kept] = cloud.nz[i];
+                if (withV) cloud.tilt[kept] = cloud.tilt[i];
             }
         }
         kept++;

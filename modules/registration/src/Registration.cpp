@@ -376,8 +376,21 @@ void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Ei
         Eigen::Matrix3d Ca, Cb;
         if (p.residual == ResidualType::NormalGicp)
         {
-            Ca = covarianceFromNormal(in.source.normald(i), eps);
-            Cb = covarianceFromNormal(in.target.normal(idx), eps);
+            const Eigen::Vector3d na = in.source.normald(i), nb = in.target.normal(idx);
+            const double ta = p.normalTilt && in.source.hasTilt() ? double(in.source.tilt[i]) : 0;
+            const double tb = p.normalTilt ? in.target.normalTilt(idx) : 0;
+            if (ta > 0 || tb > 0)
+            {
+                // RegistrationParams::normalTilt: each normal's own uncertainty at this offset
+                const double d2 = (pa - m.b).squaredNorm();
+                Ca = covarianceFromTiltedNormal(na, eps, ta, d2);
+                Cb = covarianceFromTiltedNormal(nb, eps, tb, d2);
+            }
+            else
+            {
+                Ca = covarianceFromNormal(na, eps);
+                Cb = covarianceFromNormal(nb, eps);
+            }
         }
         else
         {

@@ -6,18 +6,23 @@
 namespace locus
 {
 /// A lidar scan (or map chunk) in structure-of-arrays layout: coordinates in metres, optional unit
-/// normals, intensity and per-point time (seconds relative to the scan timestamp). Optional
-/// channels are either empty or have exactly size() elements.
+/// normals, the normals' tilt variance, intensity and per-point time (seconds relative to the scan
+/// timestamp). Optional channels are either empty or have exactly size() elements.
 struct PointCloud
 {
     std::vector<float> x, y, z;
     std::vector<float> nx, ny, nz;
+    /// Variance [rad^2] of the angle between each estimated normal and the true one, from the
+    /// noise of its own neighbourhood (NormalEstimatorParams::tilt_variance); travels with the
+    /// normal into the maps. Empty: the normals are taken as exact.
+    std::vector<float> tilt;
     std::vector<float> intensity;
     std::vector<float> time;
 
     std::size_t size() const { return x.size(); }
     bool empty() const { return x.empty(); }
     bool hasNormals() const { return !nx.empty() && nx.size() == x.size(); }
+    bool hasTilt() const { return !tilt.empty() && tilt.size() == x.size(); }
     bool hasIntensity() const { return !intensity.empty() && intensity.size() == x.size(); }
     bool hasTime() const { return !time.empty() && time.size() == x.size(); }
 

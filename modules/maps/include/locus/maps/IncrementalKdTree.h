@@ -49,8 +49,9 @@ class IncrementalKdTree
 
     explicit IncrementalKdTree(const Params& params);
 
-    /// Inserts one point with its normal; returns false when downsampling rejected it.
-    bool insert(const float* p, const float* n);
+    /// Inserts one point with its normal (3 floats) and the normal's tilt variance (rad^2, 0 =
+    /// exact); returns false when downsampling rejected it.
+    bool insert(const float* p, const float* n, float tilt = 0.0f);
     /// Lazy deletions; each returns the number of points removed.
     std::size_t removeBox(const Eigen::AlignedBox3d& box);
     std::size_t removeBall(const Eigen::Vector3d& center, double radius);
@@ -68,8 +69,9 @@ class IncrementalKdTree
     /// Live points at squared distance < radius^2.
     std::size_t radius(const float* q, float radius, std::vector<MapNeighbor>& out) const;
     const float* point(std::uint32_t idx) const { return nodes_[idx].p; }
-    const float* normal(std::uint32_t idx) const { return &normals_[3 * std::size_t(idx)]; }
-    /// Appends the live points with normals to `out`.
+    const float* normal(std::uint32_t idx) const { return &normals_[kSlot * std::size_t(idx)]; }
+    float tilt(std::uint32_t idx) const { return normals_[kSlot * std::size_t(idx) + 3]; }
+    /// Appends the live points with normals to `out` (and their tilts once any was non-zero).
     void exportPoints(PointCloud& out) const;
 
     /// Subtree rebuilds so far and points they re-inserted in total.
@@ -96,14 +98,14 @@ class IncrementalKdTree
         bool treeDeleted = false;  ///< lazy label: every node below is deleted too
     };
 
-    std::uint32_t allocNode(const float* p, const float* n, std::uint8_t axis);
+    std::uint32_t allocNode(const float* p, const float* n, float tilt, std::uint8_t axis);
     void pushDown(Node& nd);
     void markTreeDeleted(Node& nd);
     void pullUp(Node& nd);
     bool violates(const Node& nd) const;
     std::uint32_t rebuild(std::uint32_t n);
     std::uint32_t buildBalanced(std::size_t b, std::size_t e);
-    void insertRaw(const float* p, const float* n);
+    void insertRaw(const float* p, const float* n, float tilt);
     template <class Region>
     void removeRec(std::uint32_t& slot, const Region& r, std::size_t& removed);
     template <class Region>
@@ -121,9 +123,11 @@ class IncrementalKdTree
     int heightRec(std::uint32_t n) const;
 
     Params params_;
-    std::vector<Node> nodes_;          // node pool (indices are stable)
-    std::vector<float> normals_;       // 3 per node slot
-    std::vector<std::uint32_t> free_;  // free node slots
+    std::vector<Node> nodes_;                // node pool (indices are stable)
+    static constexpr std::size_t kSlot = 4;  // per node slot: nx, ny, nz, tilt
+    std::vector<float> normals_;             // kSlot per node slot
+    bool anyTilt_ = false;                   // a non-zero tilt was inserted (exportPoints)
+    std::vector<std::uint32_t> free_;        // free node slots
     std::uint32_t root_ = kNil;
     std::size_t rebuilds_ = 0, rebuiltPoints_ = 0;
     // Reused scratch buffers.

@@ -71,6 +71,7 @@ class IncrementalKdTreeMap
             const float* n = t_.normal(i);
             return {n[0], n[1], n[2]};
         }
+        double normalTilt(std::uint32_t i) const override { return t_.tilt(i); }
 
        private:
         const IncrementalKdTree& t_;

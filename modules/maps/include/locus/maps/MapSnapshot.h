@@ -28,6 +28,10 @@ class MapSnapshot final : public RegistrationTarget
     bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const override;
     Eigen::Vector3d point(std::uint32_t i) const override { return cloud_.pointd(i); }
     Eigen::Vector3d normal(std::uint32_t i) const override { return cloud_.normald(i); }
+    double normalTilt(std::uint32_t i) const override
+    {
+        return cloud_.hasTilt() ? double(cloud_.tilt[i]) : 0.0;
+    }
 
     /// k nearest (sorted by distance) into out.
     std::size_t knn(const float* q, std::size_t k, std::vector<MapNeighbor>& out) const;

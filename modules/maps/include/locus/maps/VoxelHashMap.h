@@ -66,12 +66,14 @@ class VoxelHashMap
     bool nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const;
     const float* pointAt(std::uint32_t i) const { return pool_[i].p; }
     const float* normalAt(std::uint32_t i) const { return pool_[i].n; }
+    float tiltAt(std::uint32_t i) const { return pool_[i].tilt; }
 
    private:
     static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
     struct PointRec
     {
         float p[3], n[3];
+        float tilt;          ///< the normal's tilt variance (rad^2, 0 = exact)
         std::uint32_t next;  ///< next point of the voxel, or next free slot
     };
     struct Slot
@@ -90,7 +92,7 @@ class VoxelHashMap
     void eraseSlot(std::size_t s);
     void grow();
     void cellBounds(const std::int32_t* k, float* lo, float* hi) const;
-    void insertPoint(const float* p, const float* n);
+    void insertPoint(const float* p, const float* n, float tilt);
     /// Removes the points of region r; `bounds` (if any) limits the voxels to visit.
     template <class Region>
     void removeRegion(const Region& r, const Eigen::AlignedBox3d* bounds);
@@ -108,6 +110,7 @@ class VoxelHashMap
     std::size_t used_ = 0;
     std::int32_t bbLo_[3] = {0, 0, 0}, bbHi_[3] = {0, 0, 0};  // occupied cells (a superset)
     std::vector<PointRec> pool_;
+    bool anyTilt_ = false;  // a non-zero tilt was inserted (exportPoints)
     std::uint32_t freeHead_ = kNil;
     std::size_t live_ = 0;
     std::vector<Slot> scratch_;  // voxels to erase after a full scan

@@ -12,6 +12,9 @@ namespace locus
 {
 class ThreadPool;
 
+/// Largest normal tilt variance [rad^2] NormalEstimator reports: an unknown normal.
+constexpr float kMaxTilt = 1.0f;
+
 /// Parameters of NormalEstimator (plain values; validated by the constructor).
 struct NormalEstimatorParams
 {
@@ -23,6 +26,9 @@ struct NormalEstimatorParams
     /// (PCA of x and y only, n_z = 0). The 3D PCA of points that all lie in one plane returns
     /// that plane's normal, (0, 0, 1), for every point.
     bool planar = false;
+    /// Also fill PointCloud::tilt: each normal's angular variance from its neighbourhood's own
+    /// noise (first-order PCA perturbation, see the class comment). Off: the channel is cleared.
+    bool tilt_variance = false;
 };
 
 /// LOCUS 2.0, step 5: one unit normal per point from PCA of its k nearest neighbours, computed once
@@ -32,6 +38,14 @@ struct NormalEstimatorParams
 /// A point with fewer than 3 neighbours, or whose neighbourhood is degenerate (coincident or
 /// collinear points: middle eigenvalue < 1e-6 x largest), gets the unit vector pointing to the
 /// viewpoint as its normal and is flagged.
+///
+/// Tilt variance (tilt_variance): with eigenvalues l1 >= l2 >= l3 of the m-point neighbourhood
+/// covariance and the residual noise along the normal taken as l3, first-order perturbation of
+/// the eigenvector gives the variance of the normal's tilt towards e_j as
+/// l_j l3 / (m (l_j - l3)^2), j = 1, 2; the channel holds their sum, at most kMaxTilt (1 rad^2)
+/// (and kMaxTilt for flagged points). A neighbourhood on a plane, spread in two directions, has a
+/// small tilt; a collinear one (a single lidar ring on a wall, a pole) an unknown normal (l2 ~ l3),
+/// whatever its PCA says. 2D (planar): the same with the two eigenvalues of the x-y covariance.
 class NormalEstimator
 {
    public:

@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
 
 namespace locus
 {
@@ -10,6 +11,17 @@ namespace locus
 inline Eigen::Matrix3d covarianceFromNormal(const Eigen::Vector3d& n, double eps)
 {
     return Eigen::Matrix3d::Identity() - (1.0 - eps) * n * n.transpose();
+}
+
+/// The same with the normal's tilt variance (rad^2, PointCloud::tilt) taken into account for a
+/// match at squared distance d2: a normal n' off the true n by an angle th changes the plane's
+/// distance to a point at offset d by |(n' - n).d| <= th |d| whatever th, so tilt * d2 bounds
+/// that variance, and it is added along the normal: eps' = min(1, eps + tilt d2) (1: isotropic,
+/// the normal carries nothing). tilt = 0 gives covarianceFromNormal(n, eps) exactly.
+inline Eigen::Matrix3d covarianceFromTiltedNormal(const Eigen::Vector3d& n, double eps, double tilt,
+                                                  double d2)
+{
+    return covarianceFromNormal(n, tilt > 0 ? std::min(1.0, eps + tilt * d2) : eps);
 }
 
 /// The eigen-construction written out: R diag(eps,1,1) R^T with a robustly chosen in-plane basis

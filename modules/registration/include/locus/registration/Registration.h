@@ -63,6 +63,13 @@ struct RegistrationParams
     double gateRangeGain = 0;
     /// Upper bound of that growing gate (m); 0 = none.
     double gateMax = 0;
+    /// NormalGicp: the normals' tilt variance (PointCloud::tilt of the source,
+    /// RegistrationTarget::normalTilt of the target) widens each covariance along its normal to
+    /// eps + tilt |d|^2, with d the match's offset: a normal off by an angle th changes the
+    /// plane's distance to the other point by at most th |d| (C = I - (1 - eps') n n^T, capped
+    /// at 1 = isotropic). A normal fitted to a single ring then no longer pins the pose across the
+    /// ring. Off, or without tilts: the LOCUS 2.0 covariances.
+    bool normalTilt = false;
     int minCorrespondences = 20;
     /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
     int classicNeighbours = 20;

@@ -22,6 +22,8 @@ class RegistrationTarget
                          float& dist2) const = 0;
     virtual Eigen::Vector3d point(std::uint32_t idx) const = 0;
     virtual Eigen::Vector3d normal(std::uint32_t idx) const = 0;
+    /// Variance [rad^2] of the normal's tilt (PointCloud::tilt); 0 when the target has none.
+    virtual double normalTilt(std::uint32_t) const { return 0.0; }
     /// Per-point covariance (classic GICP); nullptr if this target has none.
     virtual const Eigen::Matrix3d* covariance(std::uint32_t) const { return nullptr; }
     /// The target's points as one cloud when it holds them so (indices as point()), else nullptr:
@@ -47,6 +49,10 @@ class CloudTarget final : public RegistrationTarget
     }
     Eigen::Vector3d point(std::uint32_t i) const override { return cloud_->pointd(i); }
     Eigen::Vector3d normal(std::uint32_t i) const override { return cloud_->normald(i); }
+    double normalTilt(std::uint32_t i) const override
+    {
+        return cloud_->hasTilt() ? double(cloud_->tilt[i]) : 0.0;
+    }
     const Eigen::Matrix3d* covariance(std::uint32_t i) const override
     {
         return covs_.empty() ? nullptr : &covs_[i];
@@ -78,6 +84,7 @@ class TargetWithCovariances final : public RegistrationTarget
     }
     Eigen::Vector3d point(std::uint32_t i) const override { return base_->point(i); }
     Eigen::Vector3d normal(std::uint32_t i) const override { return base_->normal(i); }
+    double normalTilt(std::uint32_t i) const override { return base_->normalTilt(i); }
     const Eigen::Matrix3d* covariance(std::uint32_t i) const override
     {
         return i < covs_.size() ? &covs_[i] : nullptr;
