@@ -330,6 +330,33 @@ TEST(IoPly, BinaryDoubleCoordinatesScalarIntensityAfterSkippedElement)
     EXPECT_EQ(c.intensity[1], 0.f);
 }
 
+TEST(IoPly, HugeElementCountsBeforeTheVerticesNeverLoop)
+{
+    // Found by fuzz_ply: a binary header claiming 10^18 records of an element with no properties
+    // (each record 0 bytes) looped 10^18 times in the instrumented fuzz build (an optimised build
+    // drops the empty loop, so this test passes there either way; the fuzzer's input is kept in
+    // tests/fuzz/corpus/ply/ so that fuzz_ply replays it first). Records without properties are
+    // skipped at once; a count the remaining bytes cannot hold fails at once.
+    const auto dir = locus::test::scratchDir("io_ply_huge");
+    const std::string vertex =
+        "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n";
+    std::string empty =
+        plyHeader("binary_little_endian", "element camera 1000000000000000000\n" + vertex);
+    put(empty, 1.f);
+    put(empty, 2.f);
+    put(empty, 3.f);
+    writeFile(dir + "/empty_records.ply", empty);
+    const auto c = locus::readPly(dir + "/empty_records.ply");
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_EQ(c.z[0], 3.f);
+    std::string huge = plyHeader(
+        "binary_little_endian", "element meta 1000000000000000000\nproperty uchar code\n" + vertex);
+    for (int k = 0; k < 3; k++) put(huge, 1.f);
+    writeFile(dir + "/huge_count.ply", huge);
+    expectError([&] { locus::readPly(dir + "/huge_count.ply"); },
+                {"huge_count.ply", "data ends inside element 'meta'"});
+}
+
 TEST(IoPly, MalformedInputsNameFileAndProblem)
 {
     const auto dir = locus::test::scratchDir("io_ply_bad");

@@ -185,6 +185,15 @@ detail::RecordLayout vertexLayout(const std::string& path, const PlyElement& ver
 const char* skipBinaryElement(const std::string& path, const PlyElement& el, const char* data,
                               const char* end)
 {
+    // Every record takes at least the fixed-size properties and the list counts: a count the
+    // remaining bytes cannot hold fails at once instead of looping (a header can claim 2^64
+    // records; records without properties take no bytes at all).
+    std::size_t minRecord = 0;
+    for (const auto& p : el.props)
+        minRecord += static_cast<std::size_t>(detail::scalarSize(p.isList ? p.countType : p.type));
+    if (minRecord == 0) return data;
+    if (el.count > static_cast<std::uint64_t>(end - data) / minRecord)
+        throw Error(path + ": data ends inside element '" + el.name + "'");
     for (std::uint64_t k = 0; k < el.count; k++)
     {
         for (const auto& p : el.props)
