@@ -60,5 +60,18 @@ echo "== locus-bench-pipeline   ($(uptime | sed 's/.*load/load/'))"
 "$BIN/locus-bench-pipeline" --data "$DATA" --params params/default.yaml \
   --threads "${BENCH_THREADS:-1,2}" --loops "${BENCH_LOOPS:-5}" \
   --csv "$OUT/pipeline_scans.csv" | tee "$OUT/pipeline.txt"
+# Allocator independence (issue 15): the same HDL-64E run under glibc's default allocator and with
+# its mmap threshold and trim disabled (what a fair comparison with a peer that frees large blocks
+# every scan needs); both figures and the steady-state page faults per scan.
+for alloc in default no-trim; do
+  echo
+  echo "== locus-bench-pipeline, HDL-64E 1 thread N_desired 3000, allocator: $alloc   ($(uptime | sed 's/.*load/load/'))"
+  tun=""
+  [ "$alloc" = no-trim ] && tun="glibc.malloc.mmap_threshold=2147483647:glibc.malloc.trim_threshold=4294967295"
+  GLIBC_TUNABLES=$tun "$BIN/locus-bench-pipeline" --data "$DATA" --params params/default.yaml \
+    --threads 1 --n-desired 3000 --datasets udacity --loops "${BENCH_LOOPS:-5}" --no-voxel-check \
+    --no-split | sed -n '/== target/,$p' | tee "$OUT/pipeline_alloc_$alloc.txt"
+done
+
 echo
-echo "tables in $OUT/ (registration.txt, pipeline.txt, pipeline_scans.csv); $(uptime | sed 's/.*load/load/')"
+echo "tables in $OUT/ (registration.txt, pipeline.txt, pipeline_scans.csv, pipeline_alloc_*.txt); $(uptime | sed 's/.*load/load/')"

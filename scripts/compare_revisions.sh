@@ -22,8 +22,8 @@
 # params/default.yaml and with the params file meant for it (hdl64_driving.yaml on the HDL-64E
 # drives, vlp16_husky.yaml / vlp16_spot.yaml on the simulated Husky / Spot), 1 and 2 threads.
 # A run is identical when the TUM trajectories are the same bytes (cmp; TUM has 1e-9 m / 1e-9
-# resolution), the stats CSVs agree in every non-timing column (all but ms_*, cpu_ms and map_points,
-# which counts what the double-buffered map's background thread has not merged yet) and the
+# resolution), the stats CSVs agree in every non-timing column (all but ms_*, cpu_ms,
+# minor_faults and map_points, which counts what the double-buffered map's background thread has not merged yet) and the
 # final local maps (--out-map, binary PLY: float bits) are the same bytes. One line per run:
 #   NAME  SCANS  identical: yes|no  [max |dp| D m, max rot D deg over the common TUM stamps; what
 #   differs: tum / stats (the columns) / map]   (input lines: NAME  SIZE MB  identical: yes|no)
@@ -249,8 +249,8 @@ tum_diff() {
        END { printf "max |dp| %.3g m, max rot %.3g deg over %d common stamps", dp, dr, n
              if (nb != nh) printf " (base %d poses, head %d)", nb, nh }' "$1" "$2"
 }
-# Differences in the non-timing columns of two stats CSVs, by header name: all but ms_*, cpu_ms and
-# map_points (the double-buffered map's size counts the background rebuild's pending points: it
+# Differences in the non-timing columns of two stats CSVs, by header name: all but ms_*, cpu_ms,
+# minor_faults (the allocator's state) and map_points (the double-buffered map's size counts the background rebuild's pending points: it
 # depends on how far that thread got, measured to differ between two runs of one binary).
 stats_diff() {
   awk -F, 'FNR == 1 { f++
@@ -258,7 +258,7 @@ stats_diff() {
              else for (i = 1; i <= NF; i++) {
                if (!($i in ib)) { added = added " " $i; continue }
                seen[$i] = 1
-               if ($i ~ /^ms_/ || $i == "cpu_ms" || $i == "map_points") continue
+               if ($i ~ /^ms_/ || $i == "cpu_ms" || $i == "minor_faults" || $i == "map_points") continue
                k++; cn[k] = $i; cb[k] = ib[$i]; ch[k] = i }
              next }
            f == 1 { row[FNR] = $0; nb = FNR; next }

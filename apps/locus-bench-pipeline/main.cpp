@@ -23,6 +23,7 @@
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/system/datetime.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -90,7 +91,8 @@ struct ScanRow
 {
     locus::ScanStats st;
     double msVoxel = 0, msNormals = 0, msRange = 0;  // from the separate preprocessing pass
-    double cpuMs = 0;  // process CPU time of LidarOdometry::process (all threads)
+    double cpuMs = 0;        // process CPU time of LidarOdometry::process (all threads)
+    double minorFaults = 0;  // process minor page faults during process() (all threads)
 };
 
 /// Per-scan minimum of every time over the loops (load on a shared machine only adds time; our
@@ -107,6 +109,7 @@ std::vector<ScanRow> minOverLoops(const std::vector<std::vector<ScanRow>>& loops
             a.msNormals = std::min(a.msNormals, b.msNormals);
             a.msRange = std::min(a.msRange, b.msRange);
             a.cpuMs = std::min(a.cpuMs, b.cpuMs);
+            a.minorFaults = b.minorFaults;  // the last loop's: the allocator's steady state
             a.st.msPreprocess = std::min(a.st.msPreprocess, b.st.msPreprocess);
             a.st.msScanToScan = std::min(a.st.msScanToScan, b.st.msScanToScan);
             a.st.msScanToMap = std::min(a.st.msScanToMap, b.st.msScanToMap);
@@ -153,9 +156,11 @@ void runLoop(const locus::OdometryParams& base, bool splitPass, RunResult& r)
         for (std::size_t i = 0; i < seq.obs.size(); i++)
         {
             const double c0 = processCpuMs();
+            const long f0 = locus::processMinorFaults();
             const bool posed = odom.process(seq.obs[i]);
             ScanRow row;
             row.cpuMs = processCpuMs() - c0;
+            row.minorFaults = double(locus::processMinorFaults() - f0);
             row.st = odom.lastStats();
             rows.push_back(row);
             if (posed && first) r.trajectory.push_back(odom.currentPose());
@@ -373,7 +378,7 @@ int run(int argc, char** argv)
         f << "dataset,threads,n_desired,loop,index,points_in,points_filtered,leaf,"
              "ms_range,ms_voxel,ms_normals,ms_preprocess,ms_scan_to_scan,ms_scan_to_map,"
              "ms_map_update,ms_total,cpu_ms,s2s_iterations,s2m_iterations,keyframe,skipped,"
-             "recovered,hypotheses,map_points\n";
+             "recovered,hypotheses,map_points,minor_faults\n";
         for (const RunResult& r : runs)
             for (std::size_t l = 0; l < r.loopRows.size(); l++)
                 for (const ScanRow& s : r.loopRows[l])
@@ -385,7 +390,7 @@ int run(int argc, char** argv)
                       << s.cpuMs << ',' << s.st.s2sIterations << ',' << s.st.s2mIterations << ','
                       << int(s.st.keyframe) << ',' << int(s.st.skipped) << ','
                       << int(s.st.recovered) << ',' << s.st.hypotheses << ',' << s.st.mapPoints
-                      << '\n';
+                      << ',' << s.minorFaults << '\n';
         if (!f) throw locus::Error(csvArg.getValue() + ": write failed");
     }
 
@@ -405,13 +410,15 @@ int run(int argc, char** argv)
         {"map upd", [](const ScanRow& s) { return s.st.msMapUpdate; }, false},
         {"total", [](const ScanRow& s) { return s.st.msTotal; }, false},
         {"cpu", [](const ScanRow& s) { return s.cpuMs; }, false},
+        {"faults", [](const ScanRow& s) { return s.minorFaults; }, false},
     };
     std::printf(
         "\n== per-scan breakdown, ms as median/p99 over scans of the per-scan minimum over "
         "%d loop(s) (wall; registration stages over scans 1..; 'preproc' = the odometry's "
         "whole preprocessing incl. extraction and range filter; 'voxel', 'normals' from a "
         "separate pass with the same params; 'cpu' = process CPU time of process(), all "
-        "threads, robust to load)\n",
+        "threads, robust to load; 'faults' = minor page faults of the process during "
+        "process(), the last loop's)\n",
         loops);
     std::printf("%-8s %3s %6s %6s", "dataset", "thr", "N_des", "pts");
     for (const Column& c : kColumns) std::printf(" %12s", c.name);
@@ -495,15 +502,32 @@ int run(int argc, char** argv)
     {
         const Stat t = total(*r), c = cpu(*r);
         std::printf(
-            "\n== target (issue): HDL-64E, 1 thread, N_desired 3000, median <= 15 ms, "
-            "p99 <= 30 ms per scan; load avg %.2f-%.2f on %u cores\n",
+            "\n== target (issue 15): HDL-64E, 1 thread, N_desired 3000, median <= 10 ms, "
+            "p99 <= 2x median per scan; load avg %.2f-%.2f on %u cores\n",
             r->loadBefore, r->loadAfter, std::thread::hardware_concurrency());
-        std::printf("   wall:        median %6.2f ms %s, p99 %6.2f ms %s\n", t.med,
-                    t.med <= 15 ? "PASS" : "FAIL", t.p99, t.p99 <= 30 ? "PASS" : "FAIL");
+        std::printf("   wall:        median %6.2f ms %s, p99 %6.2f ms (%.2fx) %s\n", t.med,
+                    t.med <= 10 ? "PASS" : "FAIL", t.p99, t.p99 / std::max(t.med, 1e-9),
+                    t.p99 <= 2 * t.med ? "PASS" : "FAIL");
         std::printf(
-            "   process CPU: median %6.2f ms %s, p99 %6.2f ms %s  (what an unloaded core "
-            "would take)\n",
-            c.med, c.med <= 15 ? "PASS" : "FAIL", c.p99, c.p99 <= 30 ? "PASS" : "FAIL");
+            "   process CPU: median %6.2f ms %s, p99 %6.2f ms (%.2fx) %s  (what an unloaded "
+            "core would take)\n",
+            c.med, c.med <= 10 ? "PASS" : "FAIL", c.p99, c.p99 / std::max(c.med, 1e-9),
+            c.p99 <= 2 * c.med ? "PASS" : "FAIL");
+    }
+    // ---- page faults in steady state (issue 15: <= 50 minor faults per scan) -------------------
+    std::printf(
+        "\n== minor page faults per scan in steady state (scans 10.. of the last loop, whole "
+        "process; target <= 50): median / p99 / max\n");
+    for (const RunResult& r : runs)
+    {
+        std::vector<double> f;
+        for (std::size_t i = 10; i < r.loopRows.back().size(); i++)
+            f.push_back(r.loopRows.back()[i].minorFaults);
+        if (f.empty()) continue;
+        const double mx = *std::max_element(f.begin(), f.end());
+        std::printf("%-8s %3d thr N_des %6d: %6.0f / %6.0f / %6.0f  %s\n", r.dataset.c_str(),
+                    r.threads, r.nDesired, median(f), percentile(f, 0.99), mx,
+                    median(f) <= 50 ? "PASS" : "FAIL");
     }
 
     // ---- adaptive voxel filter count check ----------------------------------------------------

@@ -38,6 +38,11 @@ TEST(LidarOdometrySynthetic, FollowsAKnownPathInARoom)
         body.ny.clear();
         body.nz.clear();
         ASSERT_TRUE(odom.processBodyCloud(body, 0.1 * k, Eigen::Vector3f::Zero())) << k;
+        // the first scan allocates every buffer of the pipeline: its fresh pages are counted
+        if (k == 0)
+        {
+            EXPECT_GT(odom.lastStats().minorFaults, 0u);
+        }
         // estimate is relative to the first body pose
         const Eigen::Isometry3d gt = T0.inverse() * truePose(k);
         const auto est = odom.currentPose();

@@ -3,6 +3,7 @@
 #include <locus/odometry/PosePdf.h>
 #include <locus/preprocess/MotionCompensation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -55,6 +56,7 @@ LidarOdometry::CallbackStart LidarOdometry::callbackStart() const
 {
     CallbackStart s;
     s.cpuMs = threadCpuMs();
+    s.minorFaults = threadMinorFaults();
     return s;
 }
 
@@ -142,6 +144,7 @@ bool LidarOdometry::processCycleLocked(const CallbackStart& start)
     st.mapPoints = map_.size();
     st.msTotal = msSince(start.wall);
     st.cpuMs = threadCpuMs() - start.cpuMs;
+    st.minorFaults = std::size_t(std::max(0L, threadMinorFaults() - start.minorFaults));
     stats_ = std::move(st);
     return true;
 }

@@ -63,6 +63,7 @@ const Column kColumns[] = {
     {"innovation_dof", false, &ScanStats::innovationDof},
     {"sd_translation", false, &ScanStats::sdTranslation, "%.4g"},
     {"sd_rotation", false, &ScanStats::sdRotation, "%.4g"},
+    {"minor_faults", false, &ScanStats::minorFaults},
 };
 
 template <class T>

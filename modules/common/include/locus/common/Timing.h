@@ -1,5 +1,6 @@
 #pragma once
 // Clocks for per-scan timings and benchmarks: monotonic wall time and CPU time.
+#include <sys/resource.h>
 #include <time.h>
 
 #include <chrono>
@@ -27,6 +28,25 @@ inline double threadCpuMs()
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+/// Minor page faults of the calling thread so far (getrusage RUSAGE_THREAD, Linux): a page the
+/// allocator maps fresh costs one each time it is first touched (~14 us on this project's VMs), so
+/// a pipeline that reuses its buffers has ~0 per scan in steady state. 0 where unsupported.
+inline long threadMinorFaults()
+{
+#ifdef RUSAGE_THREAD
+    rusage ru{};
+    if (getrusage(RUSAGE_THREAD, &ru) == 0) return ru.ru_minflt;
+#endif
+    return 0;
+}
+
+/// Minor page faults of the whole process (all threads) so far (getrusage RUSAGE_SELF).
+inline long processMinorFaults()
+{
+    rusage ru{};
+    return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_minflt : 0;
 }
 
 /// CPU time consumed by the whole process (all threads), in milliseconds

@@ -75,6 +75,7 @@ class LidarOdometry
     {
         Clock::time_point wall = Clock::now();
         double cpuMs = 0;
+        long minorFaults = 0;
     };
     CallbackStart callbackStart() const;
     bool processCycleLocked(const CallbackStart& start);

@@ -17,6 +17,9 @@ struct ScanStats
     /// CPU time of the calling thread for this scan (ms): robust to a loaded machine, excludes
     /// worker threads (equal to the work with threads = 1, but for the background map rebuild).
     double cpuMs = 0;
+    /// Minor page faults of the calling thread for this scan (fresh pages the allocator mapped and
+    /// the pipeline touched; ~0 in steady state when the buffers are reused).
+    std::size_t minorFaults = 0;
     int s2sIterations = 0, s2mIterations = 0;
     double s2sCost = 0, s2mCost = 0;
     double s2mInlierRatio = 0;
