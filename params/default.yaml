@@ -60,6 +60,10 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   acceleration_sigma: 0.5           # m/s^2: constant velocity sigma = dt^2 sqrt(a^2 + a_rms^2),
   angular_acceleration_sigma: 0.5   # rad/s^2   a_rms from the model's last deviation_window steps
   deviation_window: 20
+  # odometry_scale_window: > 0 (m of odometry travel): the odometry prediction is scaled by
+  # k = registered / odometry travel over that window (wheel slip, wrong wheel radius); steps in
+  # featureless stretches echo the prediction and leave k unchanged. 0 = the odometry as reported.
+  odometry_scale_window: 0.0
 
 degeneracy:             # solution remapping (weak translation directions keep the prior's motion):
   enabled: false        # off: the MAP motion prior does this smoothly (protocol: better without)

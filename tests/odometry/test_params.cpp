@@ -62,6 +62,23 @@ TEST(OdometryParams, ValuesAreRead)
     EXPECT_DOUBLE_EQ(p.map.windowHalfSize, 30.0);
 }
 
+TEST(OdometryParams, OdometryScaleWindowIsReadAndBounded)
+{
+    EXPECT_EQ(locus::OdometryParams::defaults().priors.odometryScaleWindow, 0.0);
+    const auto p = locus::parseOdometryParams("priors: {odometry_scale_window: 20.5}\n", "p.yaml");
+    EXPECT_DOUBLE_EQ(p.priors.odometryScaleWindow, 20.5);
+    try
+    {
+        locus::parseOdometryParams("priors: {odometry_scale_window: -1}\n", "p.yaml");
+        FAIL() << "a negative window was accepted";
+    }
+    catch (const locus::Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("odometry_scale_window"), std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

@@ -82,6 +82,67 @@ TEST(MotionPrior, OdometryBeatsImuBeatsConstantVelocity)
     EXPECT_FALSE(prior.add(cloud, 0.2));
 }
 
+TEST(MotionPrior, OdometryScaleFollowsTheRegisteredTravelAndHoldsWhereItEchoesThePrior)
+{
+    locus::SensorPriorParams sp;
+    sp.odometryScaleWindow = 10.0;
+    locus::MotionPrior prior(sp, "constant_velocity");
+    // Wheels that report 2 % too much: 0.102 m per 0.1 s step while the robot moves 0.1 m.
+    double t = 0;
+    int sample = 0;
+    prior.add(odometryAt(pose(0, 0, 0)), 0.0);
+    const auto nextOdometry = [&]
+    {
+        sample++;
+        prior.add(odometryAt(pose(0.102 * sample, 0, 0)), 0.1 * sample);
+    };
+    for (int k = 0; k < 200; k++, t += 0.1)
+    {
+        nextOdometry();
+        const locus::MotionPrediction p = prior.predict(t, t + 0.1);
+        ASSERT_EQ(p.source, locus::PriorSource::Odometry);
+        EXPECT_NEAR(p.rawOdometryTranslation.x(), 0.102, 1e-9);
+        // the prediction is the odometry times the current estimate
+        EXPECT_NEAR(p.delta.translation().x(), 0.102 * prior.odometryScale(), 1e-9);
+        prior.recordOdometryStep(p, pose(0.1, 0, 0), 1.0);  // the lidar alone saw 0.1 m
+        if (k == 48)
+        {
+            // 49 steps, 4.998 m of the 10 m window: the other 5.002 m count with k = 1
+            EXPECT_NEAR(prior.odometryScale(), (49 * 0.1 + (10.0 - 49 * 0.102)) / 10.0, 1e-9);
+        }
+    }
+    // 20.4 m of odometry: the window holds 0.1 m per 0.102 m.
+    EXPECT_NEAR(prior.odometryScale(), 0.1 / 0.102, 1e-9);
+    // A half-lidar step (share 0.5) counts half: 0.104 m seen along 0.102 m moves k less.
+    {
+        locus::MotionPrior a(sp, "constant_velocity"), b(sp, "constant_velocity");
+        a.add(odometryAt(pose(0, 0, 0)), 0.0);
+        b.add(odometryAt(pose(0, 0, 0)), 0.0);
+        a.add(odometryAt(pose(0.102, 0, 0)), 0.1);
+        b.add(odometryAt(pose(0.102, 0, 0)), 0.1);
+        a.recordOdometryStep(a.predict(0, 0.1), pose(0.104, 0, 0), 1.0);
+        b.recordOdometryStep(b.predict(0, 0.1), pose(0.104, 0, 0), 0.5);
+        EXPECT_NEAR(a.odometryScale() - 1, 0.002 / 10.0, 1e-12);
+        EXPECT_NEAR(b.odometryScale() - 1, 0.001 / 10.0, 1e-12);
+    }
+    // A featureless stretch: the registered step is the scaled prediction itself: k holds.
+    const double k0 = prior.odometryScale();
+    for (int k = 0; k < 150; k++, t += 0.1)
+    {
+        nextOdometry();
+        const locus::MotionPrediction p = prior.predict(t, t + 0.1);
+        ASSERT_EQ(p.source, locus::PriorSource::Odometry);
+        prior.recordOdometryStep(p, p.delta, 0.0);  // the prediction alone
+    }
+    EXPECT_EQ(prior.odometryScale(), k0);
+    // Off (the default): the prediction is the odometry as reported.
+    locus::MotionPrior off(locus::SensorPriorParams{}, "constant_velocity");
+    for (int k = 0; k <= 10; k++) off.add(odometryAt(pose(0.102 * k, 0, 0)), 0.1 * k);
+    for (int k = 0; k < 5; k++) off.recordOdometryStep(off.predict(0, 0.1), pose(0.1, 0, 0), 1.0);
+    EXPECT_EQ(off.odometryScale(), 1.0);
+    EXPECT_NEAR(off.predict(0, 0.1).delta.translation().x(), 0.102, 1e-9);
+}
+
 TEST(MotionPrior, NoneModelGivesIdentityWithoutSensors)
 {
     locus::MotionPrior prior(locus::SensorPriorParams{}, "none");

@@ -39,6 +39,19 @@ ScanStats statsOf(const Scan& scan)
     st.deskewed = scan.deskewed;
     return st;
 }
+/// The share of the registered step along the odometry's direction that the lidar determined:
+/// 1 - posterior / prior variance there (0: the prediction alone; 1: no prior or the lidar alone).
+double lidarShareAlong(const MotionPrediction& predicted, const Eigen::Isometry3d& prevPose,
+                       const MapMatch& m)
+{
+    const double s = predicted.sigmaTranslation;
+    const double d = predicted.rawOdometryTranslation.norm();
+    if (!(s > 0) || !m.covariance) return 1.0;
+    if (!(d > 0)) return 0.0;
+    const Eigen::Vector3d u = prevPose.linear() * (predicted.rawOdometryTranslation / d);
+    const double post = u.dot(m.covariance->topLeftCorner<3, 3>() * u);
+    return std::min(1.0, std::max(0.0, 1.0 - post / (s * s)));
+}
 }  // namespace
 
 LidarOdometry::LidarOdometry(const OdometryParams& params)
@@ -183,6 +196,10 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
         pose_ = m.pose;
         if (m.covariance) covariance_ = *m.covariance;
         prior_.recordMotion(prevPose.inverse() * pose_, refStamp - prevStamp_);
+        if (!m.rejected && !st.priorRejected && !st.recovered)
+            prior_.recordOdometryStep(predicted, prevPose.inverse() * pose_,
+                                      lidarShareAlong(predicted, prevPose, m));
+        st.odometryScale = prior_.odometryScale();
         const auto tm = Clock::now();
         st.keyframe = map_.update(scan.cloud, pose_, !m.rejected);
         st.msMapUpdate = msSince(tm);

@@ -6,6 +6,7 @@
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace locus
@@ -90,6 +91,8 @@ MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
     if (sensors_.odometryDelta(prevStamp, stamp, out.delta))
     {
         out.source = PriorSource::Odometry;
+        out.rawOdometryTranslation = out.delta.translation();
+        out.delta.translation() *= scale_;
         if (params_.motionPrior)
         {
             out.sigmaTranslation = params_.odometrySigmaTranslation * dt;
@@ -125,6 +128,36 @@ void MotionPrior::recordMotion(const Eigen::Isometry3d& delta, double dt)
         while (int(angularAccel2_.size()) > params_.deviationWindow) angularAccel2_.pop_front();
     }
     velocity_.update(delta, dt);
+}
+
+void MotionPrior::recordOdometryStep(const MotionPrediction& used,
+                                     const Eigen::Isometry3d& registered, double lidarShare)
+{
+    const double W = params_.odometryScaleWindow;
+    if (!(W > 0) || used.source != PriorSource::Odometry) return;
+    const double d = used.rawOdometryTranslation.norm();
+    const double f = std::min(1.0, std::max(0.0, lidarShare));
+    if (!(d > 1e-9) || !(f > 0)) return;  // standing still, or the prior alone: no information
+    const double x = registered.translation().dot(used.rawOdometryTranslation) / d;
+    if (!std::isfinite(x)) return;
+    // Least squares of x = k d through the origin, weighted by f: a registration's error does not
+    // shrink with the step, so short steps (turning on the spot, creeping) weigh little.
+    scaleSteps_.push_back({f * d, f * d * x, f * d * d});
+    scaleTravel_ += f * d;
+    scaleDx_ += f * d * x;
+    scaleDd_ += f * d * d;
+    while (scaleSteps_.size() > 1 && scaleTravel_ - scaleSteps_.front()[0] >= W)
+    {
+        scaleTravel_ -= scaleSteps_.front()[0];
+        scaleDx_ -= scaleSteps_.front()[1];
+        scaleDd_ -= scaleSteps_.front()[2];
+        scaleSteps_.pop_front();
+    }
+    // Until W m are in, the missing travel counts as steps of the window's mean length with k = 1.
+    const double meanStep = scaleDd_ / scaleTravel_;
+    const double missing = std::max(0.0, W - scaleTravel_) * meanStep;
+    const double k = (scaleDx_ + missing) / (scaleDd_ + missing);
+    scale_ = std::min(2.0, std::max(0.5, k));
 }
 
 std::optional<SweepMotion> MotionPrior::sweepMotion(double prevStamp, double stamp) const

@@ -64,6 +64,7 @@ const Column kColumns[] = {
     {"sd_translation", false, &ScanStats::sdTranslation, "%.4g"},
     {"sd_rotation", false, &ScanStats::sdRotation, "%.4g"},
     {"minor_faults", false, &ScanStats::minorFaults},
+    {"odometry_scale", false, &ScanStats::odometryScale, "%.5f"},
 };
 
 template <class T>

@@ -5,6 +5,7 @@
 #include <locus/registration/Registration.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <deque>
 #include <optional>
 #include <string>
@@ -25,6 +26,8 @@ struct MotionPrediction
     /// 1-sigma of delta (isotropic, m and rad); 0 = unknown (the prediction only seeds).
     double sigmaTranslation = 0;
     double sigmaRotation = 0;
+    /// Odometry source: the odometry's own translation over dt, before the scale estimate.
+    Eigen::Vector3d rawOdometryTranslation = Eigen::Vector3d::Zero();
     bool hasSigma() const { return sigmaTranslation > 0 && sigmaRotation > 0; }
 };
 
@@ -54,6 +57,13 @@ class MotionPrior
     /// Records the estimated motion of the last step (the constant-velocity model) and how far it
     /// was from what the model predicted (its sigma).
     void recordMotion(const Eigen::Isometry3d& delta, double dt);
+    /// The registered motion of a step whose prediction was `used`, and the share in [0, 1] of
+    /// it the lidar determined along the odometry's direction: feeds the odometry scale estimate
+    /// (SensorPriorParams::odometryScaleWindow; no-op when off or for other sources).
+    void recordOdometryStep(const MotionPrediction& used, const Eigen::Isometry3d& registered,
+                            double lidarShare);
+    /// The odometry scale k applied to odometry predictions (1 until estimated or when off).
+    double odometryScale() const { return scale_; }
     /// The scan-to-submap gravity prior at `stamp` (priors.gravity_sigma > 0): the IMU's "up" in
     /// the body frame against the same "up" in the odometry world frame, anchored at the first
     /// scan with an IMU orientation. nullopt when off, not anchored yet or the IMU is not fresh.
@@ -70,6 +80,9 @@ class MotionPrior
     bool useVelocity_;
     double gravitySigma_;
     std::optional<Eigen::Vector3d> upWorld_;  ///< the IMU's "up" in the odometry world frame
+    /// Odometry scale window: (f d, f d x, f d^2) per step (see odometryScaleWindow), and sums.
+    std::deque<std::array<double, 3>> scaleSteps_;
+    double scaleTravel_ = 0, scaleDx_ = 0, scaleDd_ = 0, scale_ = 1.0;
 };
 
 }  // namespace locus

@@ -20,6 +20,8 @@ struct ScanStats
     /// Minor page faults of the calling thread for this scan (fresh pages the allocator mapped and
     /// the pipeline touched; ~0 in steady state when the buffers are reused).
     std::size_t minorFaults = 0;
+    /// The odometry scale estimate after this scan (priors.odometry_scale_window; 1 when off).
+    double odometryScale = 1.0;
     int s2sIterations = 0, s2mIterations = 0;
     double s2sCost = 0, s2mCost = 0;
     double s2mInlierRatio = 0;

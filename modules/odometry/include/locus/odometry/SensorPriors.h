@@ -56,6 +56,17 @@ struct SensorPriorParams
     double angularAccelerationSigma = 0.5;  ///< rad/s^2 (floor)
     /// Steps of the constant-velocity deviation history (a_rms).
     int deviationWindow = 20;
+    /// Odometry scale (issue 14; m of odometry travel, 0 = off): wheels that slip or whose radius
+    /// is off report a distance a few % off. With W > 0 the odometry prediction is multiplied by
+    ///   k = sum_i f_i d_i x_i / sum_i f_i d_i^2   (least squares of x = k d, weights f_i)
+    /// over the last steps whose weighted odometry travel sum_i f_i d_i reaches W (until then the
+    /// missing travel counts with k = 1): d_i the odometry's step length, x_i the registered step
+    /// along the odometry's direction, f_i = 1 - var_post / var_prior along that direction, the
+    /// share of the registered step the lidar determined (MAP posterior vs the prediction's
+    /// sigma). A registration's error does not shrink with the step: short steps weigh little. A
+    /// featureless stretch (f ~ 0) leaves k where it was; steps whose prior was rejected, recovered
+    /// scans and rejected registrations do not count; k stays in [0.5, 2].
+    double odometryScaleWindow = 0.0;
 };
 
 /// Buffers odometry and IMU messages and answers relative-motion queries between two scan stamps,
