@@ -64,6 +64,10 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   # k = registered / odometry travel over that window (wheel slip, wrong wheel radius); steps in
   # featureless stretches echo the prediction and leave k unchanged. 0 = the odometry as reported.
   odometry_scale_window: 0.0
+  # tracking_velocity: true makes the constant-velocity memory an alpha-beta filter whose gains
+  # come from the posterior vs prior covariance (lidar share alpha, beta = alpha^2/(2-alpha)):
+  # weakly observed directions stop integrating per-scan pulls. false: the last registered step.
+  tracking_velocity: false
 
 degeneracy:             # solution remapping (weak translation directions keep the prior's motion):
   enabled: false        # off: the MAP motion prior does this smoothly (protocol: better without)

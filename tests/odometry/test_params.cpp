@@ -64,6 +64,9 @@ TEST(OdometryParams, ValuesAreRead)
 
 TEST(OdometryParams, OdometryScaleWindowIsReadAndBounded)
 {
+    EXPECT_FALSE(locus::OdometryParams::defaults().priors.trackingVelocity);
+    EXPECT_TRUE(locus::parseOdometryParams("priors: {tracking_velocity: true}\n", "p.yaml")
+                    .priors.trackingVelocity);
     EXPECT_EQ(locus::OdometryParams::defaults().priors.odometryScaleWindow, 0.0);
     const auto p = locus::parseOdometryParams("priors: {odometry_scale_window: 20.5}\n", "p.yaml");
     EXPECT_DOUBLE_EQ(p.priors.odometryScaleWindow, 20.5);

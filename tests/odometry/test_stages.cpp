@@ -82,6 +82,51 @@ TEST(MotionPrior, OdometryBeatsImuBeatsConstantVelocity)
     EXPECT_FALSE(prior.add(cloud, 0.2));
 }
 
+TEST(MotionPrior, TrackingVelocityMovesByTheBenedictBordnerGainOfTheLidarShare)
+{
+    locus::SensorPriorParams sp;
+    sp.trackingVelocity = true;
+    locus::MotionPrior prior(sp, "constant_velocity");
+    // 1 m/s along x at 10 Hz: the constant-velocity prediction is 0.1 m with the floor sigmas.
+    prior.recordMotion(pose(0.1, 0, 0), 0.1);
+    const locus::MotionPrediction p = prior.predict(0.1, 0.2);
+    ASSERT_EQ(p.source, locus::PriorSource::ConstantVelocity);
+    ASSERT_TRUE(p.hasSigma());
+    const double st = p.sigmaTranslation, sr = p.sigmaRotation;
+    const Eigen::Isometry3d prev = pose(0.1, 0, 0);
+    // The registration moved 3 mm forward and 2 mm sideways from the prediction.
+    const Eigen::Isometry3d registered = pose(0.2 + 0.003, 0.002, 0);
+    Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
+    cov.diagonal() << st * st, st * st, st * st, sr * sr, sr * sr, sr * sr;
+    // The posterior is the prior everywhere (alpha = 0): the velocity keeps the prediction.
+    EXPECT_TRUE(prior.velocityStep(p, prev, registered, cov).isApprox(p.delta, 1e-12));
+    // The lidar alone decided x (alpha = 1: the step as registered); along y alpha = 1/2 (the
+    // lidar as informative as the prior, g = 1: the hold leaves it): beta / alpha = (1/2) / (3/2) =
+    // 1/3.
+    cov(0, 0) = 0;
+    cov(1, 1) = 0.5 * st * st;
+    const Eigen::Isometry3d v = prior.velocityStep(p, prev, registered, cov);
+    EXPECT_NEAR(v.translation().x(), 0.103, 1e-12);
+    EXPECT_NEAR(v.translation().y(), 0.002 / 3.0, 1e-12);
+    EXPECT_NEAR(v.translation().z(), 0.0, 1e-12);
+    // alpha = 1/5 along y (g = 1/4: the hold applied a quarter of the MAP offset): the
+    // velocity takes beta z_l = alpha^2 / (2 - alpha) * (offset / (alpha g)) = offset / 2.25.
+    cov(1, 1) = 0.8 * st * st;
+    EXPECT_NEAR(prior.velocityStep(p, prev, registered, cov).translation().y(), 0.002 / 2.25,
+                1e-12);
+    // The model then predicts the remembered step.
+    prior.recordMotion(prev.inverse() * registered, 0.1, v);
+    EXPECT_TRUE(prior.predict(0.2, 0.3).delta.isApprox(v, 1e-9));
+    // Off (the default) or an odometry prediction: the registered step itself.
+    locus::MotionPrior off(locus::SensorPriorParams{}, "constant_velocity");
+    EXPECT_TRUE(
+        off.velocityStep(p, prev, registered, cov).isApprox(prev.inverse() * registered, 1e-12));
+    locus::MotionPrediction odo = p;
+    odo.source = locus::PriorSource::Odometry;
+    EXPECT_TRUE(prior.velocityStep(odo, prev, registered, cov)
+                    .isApprox(prev.inverse() * registered, 1e-12));
+}
+
 TEST(MotionPrior, OdometryScaleFollowsTheRegisteredTravelAndHoldsWhereItEchoesThePrior)
 {
     locus::SensorPriorParams sp;

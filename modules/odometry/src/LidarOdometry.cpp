@@ -195,7 +195,10 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
         if (params_.scanToMap.enabled) st.msScanToMap = msSince(ts);
         pose_ = m.pose;
         if (m.covariance) covariance_ = *m.covariance;
-        prior_.recordMotion(prevPose.inverse() * pose_, refStamp - prevStamp_);
+        std::optional<Eigen::Isometry3d> velocityDelta;
+        if (m.covariance && !m.rejected && !st.priorRejected && !st.recovered)
+            velocityDelta = prior_.velocityStep(predicted, prevPose, pose_, *m.covariance);
+        prior_.recordMotion(prevPose.inverse() * pose_, refStamp - prevStamp_, velocityDelta);
         if (!m.rejected && !st.priorRejected && !st.recovered)
             prior_.recordOdometryStep(predicted, prevPose.inverse() * pose_,
                                       lidarShareAlong(predicted, prevPose, m));

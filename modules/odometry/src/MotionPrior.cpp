@@ -6,6 +6,7 @@
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -114,7 +115,8 @@ MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
     return cv;
 }
 
-void MotionPrior::recordMotion(const Eigen::Isometry3d& delta, double dt)
+void MotionPrior::recordMotion(const Eigen::Isometry3d& delta, double dt,
+                               const std::optional<Eigen::Isometry3d>& velocityDelta)
 {
     if (velocity_.valid() && dt > 0)
     {
@@ -127,7 +129,54 @@ void MotionPrior::recordMotion(const Eigen::Isometry3d& delta, double dt)
         while (int(accel2_.size()) > params_.deviationWindow) accel2_.pop_front();
         while (int(angularAccel2_.size()) > params_.deviationWindow) angularAccel2_.pop_front();
     }
-    velocity_.update(delta, dt);
+    velocity_.update(velocityDelta ? *velocityDelta : delta, dt);
+}
+
+Eigen::Isometry3d MotionPrior::velocityStep(const MotionPrediction& used,
+                                            const Eigen::Isometry3d& prevPose,
+                                            const Eigen::Isometry3d& pose,
+                                            const Eigen::Matrix<double, 6, 6>& covariance) const
+{
+    const Eigen::Isometry3d step = prevPose.inverse() * pose;
+    if (!params_.trackingVelocity || !used.hasSigma() ||
+        !(used.source == PriorSource::ConstantVelocity || used.source == PriorSource::Imu))
+        return step;
+    // Whitened by the prior sigmas, the posterior covariance has eigenvalues m_i = 1 / (1 + g_i),
+    // g_i the lidar's information relative to the prior's: alpha_i = 1 - m_i is the lidar's share
+    // of the MAP offset from the prediction, which is alpha_i z_l (z_l the lidar-only offset),
+    // times min(1, g_i) where holdUnobserved scaled it. An alpha-beta tracker with the
+    // Benedict-Bordner gain moves the velocity by beta_i z_l = alpha_i^2 / (2 - alpha_i) z_l.
+    Eigen::Matrix<double, 6, 1> w;
+    w << Eigen::Vector3d::Constant(used.sigmaTranslation),
+        Eigen::Vector3d::Constant(used.sigmaRotation);
+    const Eigen::Isometry3d predicted = prevPose * used.delta;
+    Eigen::Matrix<double, 6, 1> z;
+    z.head<3>() = pose.translation() - predicted.translation();
+    const Eigen::AngleAxisd aa(pose.linear() * predicted.linear().transpose());
+    z.tail<3>() = aa.angle() * aa.axis();
+    const Eigen::Matrix<double, 6, 6> M =
+        w.cwiseInverse().asDiagonal() * covariance * w.cwiseInverse().asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(0.5 * (M + M.transpose()));
+    if (es.info() != Eigen::Success || !z.allFinite()) return step;
+    const Eigen::Matrix<double, 6, 1> zw = z.cwiseQuotient(w);
+    Eigen::Matrix<double, 6, 1> vw = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int i = 0; i < 6; i++)
+    {
+        const double alpha = 1.0 - std::min(1.0, std::max(0.0, es.eigenvalues()(i)));
+        if (!(alpha > 0)) continue;  // the prediction alone: nothing new about the velocity
+        const double g = alpha < 1.0 ? alpha / (1.0 - alpha) : 1e300;
+        const double applied = params_.holdUnobserved ? std::min(1.0, g) : 1.0;
+        const Eigen::Matrix<double, 6, 1> u = es.eigenvectors().col(i);
+        vw += alpha / ((2.0 - alpha) * applied) * u.dot(zw) * u;
+    }
+    const Eigen::Matrix<double, 6, 1> v = w.cwiseProduct(vw);
+    Eigen::Isometry3d T = predicted;
+    T.translation() += v.head<3>();
+    const double th = v.tail<3>().norm();
+    if (th > 1e-15)
+        T.linear() =
+            Eigen::AngleAxisd(th, v.tail<3>() / th).toRotationMatrix() * predicted.linear();
+    return prevPose.inverse() * T;
 }
 
 void MotionPrior::recordOdometryStep(const MotionPrediction& used,

@@ -166,6 +166,7 @@ void readPriors(YamlSection s, SensorPriorParams& r)
         s.getDouble("angular_acceleration_sigma", r.angularAccelerationSigma, 1e-6, 1000.0);
     r.deviationWindow = s.getInt("deviation_window", r.deviationWindow, 1, 100000);
     r.odometryScaleWindow = s.getDouble("odometry_scale_window", r.odometryScaleWindow, 0.0, 1e6);
+    r.trackingVelocity = s.getBool("tracking_velocity", r.trackingVelocity);
     s.finish();
 }
 

@@ -54,9 +54,19 @@ class MotionPrior
     /// The constant twist over the sweep that ends at `stamp` for de-skewing: the predicted motion
     /// per second, with the IMU's angular rate when it is fresh. nullopt without a prediction.
     std::optional<SweepMotion> sweepMotion(double prevStamp, double stamp) const;
-    /// Records the estimated motion of the last step (the constant-velocity model) and how far it
-    /// was from what the model predicted (its sigma).
-    void recordMotion(const Eigen::Isometry3d& delta, double dt);
+    /// Records the estimated motion of the last step and how far it was from what the model
+    /// predicted (its sigma). The constant-velocity model remembers `velocityDelta` (default: the
+    /// step itself; see velocityStep).
+    void recordMotion(const Eigen::Isometry3d& delta, double dt,
+                      const std::optional<Eigen::Isometry3d>& velocityDelta = std::nullopt);
+    /// The step the constant-velocity model should remember after a registration from prevPose
+    /// to pose with posterior covariance `covariance` (registration tangent [t, phi], world
+    /// frame) under the prediction `used` (SensorPriorParams::trackingVelocity): the prediction
+    /// plus, per prior-whitened posterior eigendirection, beta_i / (applied share) of the applied
+    /// offset. Returns prevPose^-1 pose when off, for odometry predictions or without sigmas.
+    Eigen::Isometry3d velocityStep(const MotionPrediction& used, const Eigen::Isometry3d& prevPose,
+                                   const Eigen::Isometry3d& pose,
+                                   const Eigen::Matrix<double, 6, 6>& covariance) const;
     /// The registered motion of a step whose prediction was `used`, and the share in [0, 1] of
     /// it the lidar determined along the odometry's direction: feeds the odometry scale estimate
     /// (SensorPriorParams::odometryScaleWindow; no-op when off or for other sources).

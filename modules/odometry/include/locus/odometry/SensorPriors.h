@@ -67,6 +67,15 @@ struct SensorPriorParams
     /// featureless stretch (f ~ 0) leaves k where it was; steps whose prior was rejected, recovered
     /// scans and rejected registrations do not count; k stays in [0.5, 2].
     double odometryScaleWindow = 0.0;
+    /// Constant-velocity memory (issue 14). false: the model remembers the last registered step.
+    /// true: an alpha-beta tracking filter whose gains follow the registration's own information
+    /// (Benedict & Bordner 1962: beta = alpha^2 / (2 - alpha) for a position gain alpha). In the
+    /// prior-whitened eigenbasis of the posterior covariance, alpha_i = 1 - var_post / var_prior is
+    /// the share of the step the lidar determined; the velocity then moves by beta_i times the
+    /// lidar-only innovation. Well-observed directions (alpha = 1) keep the last step exactly;
+    /// directions the surfaces barely observe (a tunnel's axis) stop integrating the small
+    /// per-scan pulls of the map into the velocity.
+    bool trackingVelocity = false;
 };
 
 /// Buffers odometry and IMU messages and answers relative-motion queries between two scan stamps,
