@@ -24,8 +24,8 @@ preprocess:
     radius: 0.0         # 0 = pure kNN
     # tilt_variance: also each normal's angular variance from its own neighbourhood's noise
     # (PCA perturbation: l_j l3 / (m (l_j - l3)^2), j = 1, 2); a neighbourhood on one lidar ring
-    # (collinear) gets an unknown normal. Used by the stages' normal_tilt. Off: issue-14 note.
-    tilt_variance: false
+    # (collinear) gets an unknown normal. Used by the stages' normal_tilt (on in scan_to_map).
+    tilt_variance: true
 
 body_filter:            # paper step 3: negative crop box (robot's own points), yaw about body z
   enabled: false
@@ -63,11 +63,15 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   # odometry_scale_window: > 0 (m of odometry travel): the odometry prediction is scaled by
   # k = registered / odometry travel over that window (wheel slip, wrong wheel radius); steps in
   # featureless stretches echo the prediction and leave k unchanged. 0 = the odometry as reported.
+  # Off: better at 80 m, worse at 500 m (wheel tunnels 0.46-0.82 -> 0.87-1.66 %: the lidar's own
+  # along-axis drag biases k; issue-14 note, session 10).
   odometry_scale_window: 0.0
   # tracking_velocity: true makes the constant-velocity memory an alpha-beta filter whose gains
   # come from the posterior vs prior covariance (lidar share alpha, beta = alpha^2/(2-alpha)):
   # weakly observed directions stop integrating per-scan pulls. false: the last registered step.
-  tracking_velocity: false
+  # On with scan_to_map.normal_tilt: protocol 2026-12-23, 500 m pure-lidar tunnels 6.2/4.6/1.8/3.7
+  # -> 2.9/2.5/1.1/1.7 % of distance (issue-14 note, session 10).
+  tracking_velocity: true
 
 degeneracy:             # solution remapping (weak translation directions keep the prior's motion):
   enabled: false        # off: the MAP motion prior does this smoothly (protocol: better without)
@@ -101,8 +105,7 @@ scan_to_scan:           # paper step 7
   robust_scale_from_residuals: false
   # normal_tilt (needs preprocess.normals.tilt_variance): widen each covariance along its
   # normal by tilt x |offset|^2, the most a normal that far off can move its plane's distance.
-  # Off: protocol 2026-12-22 (issue-14 note): in scan_to_map it cuts the pure-lidar tunnels'
-  # drift 2-10x but the wheel-odometry tunnels follow the wheels' slip more (+10-25 %).
+  # Off here, on in scan_to_map (the stage chosen in session 8 on BALM every 2nd scan).
   normal_tilt: false
 
 scan_to_map:            # paper step 8
@@ -122,7 +125,10 @@ scan_to_map:            # paper step 8
   adaptive_gate_floor_leaves: 2.0
   adaptive_gate_capped: true
   robust_scale_from_residuals: false
-  normal_tilt: false
+  # on (protocol, issue-14 note, session 10): pure-lidar tunnels 2x less drift at 500 m, caves
+  # and urban 0.09-0.23 %; the wheel-odometry tunnels follow the wheels' 1 % slip a little more
+  # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %).
+  normal_tilt: true
 
 keyframes:              # paper step 9
   translation: 1.0

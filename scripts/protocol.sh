@@ -115,7 +115,8 @@ done
 # first from FEATURE_LENGTH past the start: 50 m puts a stretch in runs as short as 80 m.
 FEATURE_LENGTH=50
 # Simulator: world seed speed featureless-length split. Tuning: seeds 1-3; held-out: seeds >= 100
-# with a featureless length (45 m) and speed combinations not in the tuning rows.
+# with featureless lengths (45, 60, 40 m) and speeds (1.6, 1 m/s) or combinations not in the
+# tuning rows.
 SIMS=(
   "tunnel 1 1.25 0 tuning"
   "tunnel 2 0.8 30 tuning"
@@ -126,6 +127,11 @@ SIMS=(
   "tunnel 101 1.25 45 held-out"
   "cave 102 0.8 0 held-out"
   "urban 103 2 0 held-out"
+  # Added 2026-12-23 (session 10) after the defaults of that day had been chosen, and first run
+  # only to report them: untouched by any choice made up to then.
+  "tunnel 201 1.6 60 held-out"
+  "tunnel 202 1 40 held-out"
+  "cave 203 1.6 0 held-out"
 )
 for s in "${SIMS[@]}"; do
   read -r world seed speed fl split <<<"$s"

@@ -128,8 +128,9 @@ TEST(VizViewer, PausedViewerStepsOneScanPerKeyS)
         locus::test::binPath("locus-viewer") + " --rawlog " + in.rawlog + " --params " + in.params +
         " --paused --max-scans 2 --quit-after 0.5 --size 320x240 --ready-file " + ready + " >" +
         dir + "/out.txt 2>&1 & P=$!; sleep 3; test -f " + ready + " && echo early >" + dir +
-        "/early.txt; W=$(xdotool search --onlyvisible --name "
-        "locus-viewer: | head -1); xdotool windowfocus --sync $W key s; sleep 1; xdotool key s; "
+        "/early.txt; W=; for i in $(seq 100); do W=$(xdotool search --onlyvisible --name "
+        "locus-viewer: | head -1); [ -n \"$W\" ] && break; sleep 0.3; done; "
+        "xdotool windowfocus --sync $W key s; sleep 1; xdotool key s; "
         "wait $P; echo $? >" +
         dir + "/rc.txt";
     const int rc = std::system(
