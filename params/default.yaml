@@ -125,9 +125,10 @@ scan_to_map:            # paper step 8
   adaptive_gate_floor_leaves: 2.0
   adaptive_gate_capped: true
   robust_scale_from_residuals: false
-  # on (protocol, issue-14 note, session 10): pure-lidar tunnels 2x less drift at 500 m, caves
-  # and urban 0.09-0.23 %; the wheel-odometry tunnels follow the wheels' 1 % slip a little more
-  # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %).
+  # on (protocol at 500 m, issue-14 note, session 10): pure-lidar tunnels 2-2.6x less drift,
+  # caves 0.08-0.20 %; but the wheel-odometry tunnels follow the wheels' 1 % slip a little more
+  # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %) and urban seed 103 drifts more in z
+  # (0.28 -> 0.55 % pure lidar): the widening is isotropic (see the note).
   normal_tilt: true
 
 keyframes:              # paper step 9
