@@ -125,7 +125,7 @@ scan_to_map:            # paper step 8
   adaptive_gate_floor_leaves: 2.0
   adaptive_gate_capped: true
   robust_scale_from_residuals: false
-  # on (protocol at 500 m, issue-14 note, session 10): pure-lidar tunnels 2-2.6x less drift,
+  # on (protocol at 500 m, issue-14 note, session 10): pure-lidar tunnels 1.7-2.6x less drift,
   # caves 0.08-0.20 %; but the wheel-odometry tunnels follow the wheels' 1 % slip a little more
   # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %) and urban seed 103 drifts more in z
   # (0.28 -> 0.55 % pure lidar): the widening is isotropic (see the note).
