@@ -1,6 +1,7 @@
 #include <locus/common/Statistics.h>
 #include <locus/common/Trajectory.h>
 #include <locus/odometry/MotionPrior.h>
+#include <locus/registration/TangentOffset.h>
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
@@ -150,10 +151,7 @@ Eigen::Isometry3d MotionPrior::velocityStep(const MotionPrediction& used,
     w << Eigen::Vector3d::Constant(used.sigmaTranslation),
         Eigen::Vector3d::Constant(used.sigmaRotation);
     const Eigen::Isometry3d predicted = prevPose * used.delta;
-    Eigen::Matrix<double, 6, 1> z;
-    z.head<3>() = pose.translation() - predicted.translation();
-    const Eigen::AngleAxisd aa(pose.linear() * predicted.linear().transpose());
-    z.tail<3>() = aa.angle() * aa.axis();
+    const Eigen::Matrix<double, 6, 1> z = tangentOffset(pose, predicted);
     const Eigen::Matrix<double, 6, 6> M =
         w.cwiseInverse().asDiagonal() * covariance * w.cwiseInverse().asDiagonal();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(0.5 * (M + M.transpose()));
@@ -169,14 +167,7 @@ Eigen::Isometry3d MotionPrior::velocityStep(const MotionPrediction& used,
         const Eigen::Matrix<double, 6, 1> u = es.eigenvectors().col(i);
         vw += alpha / ((2.0 - alpha) * applied) * u.dot(zw) * u;
     }
-    const Eigen::Matrix<double, 6, 1> v = w.cwiseProduct(vw);
-    Eigen::Isometry3d T = predicted;
-    T.translation() += v.head<3>();
-    const double th = v.tail<3>().norm();
-    if (th > 1e-15)
-        T.linear() =
-            Eigen::AngleAxisd(th, v.tail<3>() / th).toRotationMatrix() * predicted.linear();
-    return prevPose.inverse() * T;
+    return prevPose.inverse() * applyTangentOffset(predicted, w.cwiseProduct(vw));
 }
 
 void MotionPrior::recordOdometryStep(const MotionPrediction& used,

@@ -5,6 +5,7 @@
 #include <locus/registration/GicpCovariance.h>
 #include <locus/registration/Registration.h>
 #include <locus/registration/Se3Manifold.h>
+#include <locus/registration/TangentOffset.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -617,10 +618,7 @@ std::optional<WhitenedAgainstPrior> whitenedAgainstPrior(const RegistrationResul
     if (!(st > 0 && sr > 0) || !r.valid) return std::nullopt;
     WhitenedAgainstPrior out;
     out.w << st, st, st, sr, sr, sr;
-    out.z.head<3>() = r.T.translation() - prior.pose.translation();
-    const Eigen::AngleAxisd aa(r.T.linear() * prior.pose.linear().transpose());
-    out.z.tail<3>() = aa.angle() * aa.axis();
-    out.z = out.z.cwiseQuotient(out.w);
+    out.z = tangentOffset(r.T, prior.pose).cwiseQuotient(out.w);
     out.planeInfo.compute(out.w.asDiagonal() * r.planeHessian * out.w.asDiagonal());
     return out;
 }
@@ -663,13 +661,7 @@ int holdUnobservedDirections(RegistrationResult& r, const PosePrior& prior)
         zk += std::min(1.0, g) * u.dot(wp->z) * u;
     }
     if (!held) return 0;
-    const Eigen::Matrix<double, 6, 1> d = wp->w.asDiagonal() * zk;
-    r.T.translation() = prior.pose.translation() + d.head<3>();
-    const Eigen::Vector3d phi = d.tail<3>();
-    const double th = phi.norm();
-    const Eigen::Matrix3d dR = th > 1e-15 ? Eigen::AngleAxisd(th, phi / th).toRotationMatrix()
-                                          : Eigen::Matrix3d::Identity();
-    r.T.linear() = dR * prior.pose.linear();
+    r.T = applyTangentOffset(prior.pose, wp->w.asDiagonal() * zk);
     return held;
 }
 
