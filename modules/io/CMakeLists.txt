@@ -3,6 +3,7 @@
 locus_add_module(NAME io
   SOURCES src/ReaderDetail.cpp src/BinReaders.cpp src/PcdReader.cpp src/PlyReader.cpp
           src/ReadCloud.cpp src/PointsMapConversion.cpp src/GzInputStream.cpp
+          src/CheckedObjectRead.cpp
           src/RawlogReader.cpp src/RawlogWriter.cpp src/SequenceFiles.cpp src/RunOutputsMrpt.cpp
           src/ActionOdometry.cpp
   DEPENDS locus::common mrpt::maps mrpt::obs mrpt::io mrpt::serialization)

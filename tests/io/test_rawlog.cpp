@@ -10,9 +10,11 @@
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPosePDFGaussian.h>
 #include <mrpt/serialization/CArchive.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "io_test_util.h"
 #include "locus_test_data.h"
@@ -236,4 +238,111 @@ TEST(IoRawlog, MissingGarbageAndForeignFiles)
     EXPECT_FALSE(e.next(o));  // an empty file is an empty rawlog
 
     expectError([&] { locus::RawlogWriter w(dir + "/no/such/dir/x.rawlog"); }, {"x.rawlog"});
+}
+
+namespace
+{
+/// Writes the header CArchive writes before an object (new format), for hand-made entries.
+void writeObjectHeader(mrpt::serialization::CArchive& a, const std::string& className,
+                       std::uint8_t version)
+{
+    a << static_cast<std::uint8_t>(0x80 | className.size());
+    a.WriteBuffer(className.data(), className.size());
+    a << version;
+}
+constexpr std::uint8_t kEndFlag = 0x88;
+}  // namespace
+
+TEST(IoRawlog, ActionsMrptCrashesOnAreNamedErrors)
+{
+    // MRPT 2.5.8 segfaults deserializing these (a null pointer assigned to a deepcopy_poly_ptr,
+    // modules/io/src/CheckedObjectRead.h); fuzz_rawlog found the first one in CI.
+    const auto dir = locus::test::scratchDir("io_rawlog_actions");
+    const auto write = [&](const std::string& name,
+                           const std::function<void(mrpt::serialization::CArchive&)>& entries)
+    {
+        const std::string path = dir + "/" + name;
+        mrpt::io::CFileOutputStream f(path);
+        auto a = mrpt::serialization::archiveFrom(f);
+        a << *makeScan(0);
+        entries(a);
+        return path;
+    };
+    const auto collectionOf = [](const std::function<void(mrpt::serialization::CArchive&)>& action)
+    {
+        return [action](mrpt::serialization::CArchive& a)
+        {
+            writeObjectHeader(a, "mrpt::obs::CActionCollection", 0);
+            a << std::uint32_t(1);
+            action(a);
+            a << kEndFlag;
+        };
+    };
+    const auto expectFails = [](const std::string& path, const std::string& what)
+    {
+        locus::RawlogReader r(path);
+        mrpt::obs::CObservation::Ptr o;
+        ASSERT_TRUE(r.next(o));  // the scan before the bad entry is delivered
+        expectSameScan(o, 0);
+        expectError([&] { r.next(o); }, {path + ": ", what, "observation #1", "rawlog entry #1"});
+    };
+
+    expectFails(write("null_action.rawlog", collectionOf([](auto& a) { a.WriteObject(nullptr); })),
+                "CActionCollection entry #0 is a null object, not an action");
+    expectFails(
+        write("observation_as_action.rawlog", collectionOf([](auto& a) { a << *makeScan(1); })),
+        "entry #0 is of class mrpt::obs::CObservationPointCloud, not an action");
+    // Scan-matching estimate (method 1) whose pose PDF is a CPose2D, or "nullptr"; inside a
+    // collection and on its own (which is not a rawlog entry, but MRPT parses it first).
+    const auto badMovement = [](bool nullPdf)
+    {
+        return [nullPdf](mrpt::serialization::CArchive& a)
+        {
+            writeObjectHeader(a, "mrpt::obs::CActionRobotMovement2D", 7);
+            a << std::int32_t(1);
+            if (nullPdf)
+                a.WriteObject(nullptr);
+            else
+                a << mrpt::poses::CPose2D(1, 2, 0);
+            for (int i = 0; i < 64; i++) a << std::uint8_t(0);
+        };
+    };
+    expectFails(
+        write("pose_as_pdf.rawlog", collectionOf(badMovement(false))),
+        "CActionRobotMovement2D stores 'mrpt::poses::CPose2D' where its pose PDF should be");
+    expectFails(write("null_pdf.rawlog", badMovement(true)),
+                "CActionRobotMovement2D stores 'nullptr' where its pose PDF should be");
+
+    // The same layout with a real PDF reads (MRPT's own serialization), and the peeked bytes
+    // reach MRPT unchanged: the mean and the following scan come out exact.
+    const std::string good = write(
+        "scan_matching.rawlog",
+        [](mrpt::serialization::CArchive& a)
+        {
+            mrpt::obs::CActionCollection acts;
+            mrpt::obs::CActionRobotMovement2D m;
+            m.estimationMethod = mrpt::obs::CActionRobotMovement2D::emScan2DMatching;
+            m.poseChange =
+                mrpt::poses::CPosePDFGaussian::Create(mrpt::poses::CPose2D(0.25, -0.5, 0.125));
+            acts.insert(m);
+            a << acts;
+            mrpt::obs::CSensoryFrame sf;
+            sf.insert(makeScan(1));
+            a << sf;
+        });
+    locus::RawlogReader r(good);
+    mrpt::obs::CObservation::Ptr o;
+    ASSERT_TRUE(r.next(o));
+    expectSameScan(o, 0);
+    ASSERT_TRUE(r.next(o));
+    expectSameScan(o, 1);
+    ASSERT_TRUE(r.lastActions());
+    const auto mv = r.lastActions()->getBestMovementEstimation();
+    ASSERT_TRUE(mv);
+    EXPECT_EQ(mv->estimationMethod, mrpt::obs::CActionRobotMovement2D::emScan2DMatching);
+    const auto mean = mv->poseChange->getMeanVal();
+    EXPECT_EQ(mean.x(), 0.25);
+    EXPECT_EQ(mean.y(), -0.5);
+    EXPECT_EQ(mean.phi(), 0.125);
+    EXPECT_FALSE(r.next(o));
 }

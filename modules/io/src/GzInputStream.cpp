@@ -28,13 +28,11 @@ GzInputStream::~GzInputStream()
     if (f_) gzclose_r(static_cast<gzFile>(f_));
 }
 
-size_t GzInputStream::Read(void* buffer, size_t count)
+size_t GzInputStream::readRaw(char* out, size_t count)
 {
-    if (!error_.empty()) return 0;
     auto* gz = static_cast<gzFile>(f_);
-    auto* out = static_cast<char*>(buffer);
     size_t done = 0;
-    while (done < count)
+    while (done < count && error_.empty())
     {
         const unsigned chunk = static_cast<unsigned>(std::min<size_t>(count - done, 1u << 30));
         const int r = gzread(gz, out + done, chunk);
@@ -49,6 +47,29 @@ size_t GzInputStream::Read(void* buffer, size_t count)
                                            : std::string("zlib error: ") + (msg ? msg : "?");
         break;
     }
+    return done;
+}
+
+std::string_view GzInputStream::peek(std::size_t n)
+{
+    if (ahead_.size() < n && error_.empty())
+    {
+        const size_t have = ahead_.size();
+        ahead_.resize(n);
+        ahead_.resize(have + readRaw(ahead_.data() + have, n - have));
+    }
+    return std::string_view(ahead_).substr(0, n);
+}
+
+size_t GzInputStream::Read(void* buffer, size_t count)
+{
+    auto* out = static_cast<char*>(buffer);
+    // Peeked bytes first (they were read before any error was seen).
+    const size_t fromAhead = std::min(count, ahead_.size());
+    std::copy_n(ahead_.data(), fromAhead, out);
+    ahead_.erase(0, fromAhead);
+    size_t done = fromAhead;
+    if (done < count && error_.empty()) done += readRaw(out + done, count - done);
     delivered_ += done;
     if (done < count && done > 0)
     {

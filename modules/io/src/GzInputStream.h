@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace locus::detail
 {
@@ -31,10 +32,19 @@ class GzInputStream : public mrpt::io::CStream
     /// Non-empty when zlib reported a problem (corrupt data, stream cut short).
     const std::string& error() const { return error_; }
 
+    /// Looks `n` bytes ahead without consuming them (the next Read() still returns them): a view
+    /// of at most `n` bytes, shorter only at the end of the data or on a zlib error. Used to
+    /// check an MRPT object header before CArchive parses the object (RawlogReader).
+    std::string_view peek(std::size_t n);
+
    private:
+    /// gzread() until `count` bytes or the end; sets error_ on a zlib error only.
+    size_t readRaw(char* out, size_t count);
+
     void* f_ = nullptr;  // gzFile
     std::string path_, error_;
     std::uint64_t fileSize_ = 0, delivered_ = 0;
+    std::string ahead_;  // bytes peeked and not yet delivered (served first by Read)
 };
 
 }  // namespace locus::detail

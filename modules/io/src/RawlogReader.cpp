@@ -4,6 +4,7 @@
 
 #include <new>
 
+#include "CheckedObjectRead.h"
 #include "GzInputStream.h"
 
 namespace locus
@@ -90,7 +91,8 @@ bool RawlogReader::next(mrpt::obs::CObservation::Ptr& obs)
         mrpt::serialization::CSerializable::Ptr object;
         try
         {
-            object = arch.ReadObject();
+            // Not arch.ReadObject(): MRPT 2.5.8 crashes on some corrupted actions (see there).
+            object = detail::readObjectChecked(*in_, arch);
         }
         catch (const mrpt::serialization::CExceptionEOF& e)
         {
