@@ -39,10 +39,15 @@ TEST(LidarOdometrySynthetic, FollowsAKnownPathInARoom)
         body.nz.clear();
         ASSERT_TRUE(odom.processBodyCloud(body, 0.1 * k, Eigen::Vector3f::Zero())) << k;
         // the first scan allocates every buffer of the pipeline: its fresh pages are counted
+        const locus::ScanStats& st = odom.lastStats();
         if (k == 0)
         {
-            EXPECT_GT(odom.lastStats().minorFaults, 0u);
+            EXPECT_GT(st.minorFaults, 0u);
+            EXPECT_EQ(st.msMapWait, 0.0);  // no scan-to-submap on the first scan
         }
+        // The wait for the map's target is a part of the scan-to-submap time.
+        EXPECT_GE(st.msMapWait, 0.0) << k;
+        EXPECT_LE(st.msMapWait, st.msScanToMap) << k;
         // estimate is relative to the first body pose
         const Eigen::Isometry3d gt = T0.inverse() * truePose(k);
         const auto est = odom.currentPose();

@@ -101,7 +101,7 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
               "s2m_inlier_ratio,condition_number,prior,keyframe,recovered,hypotheses,s2s_rejected,"
               "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed,degenerate_directions,"
               "cpu_ms,prior_rejected,innovation_d2,innovation_dof,sd_translation,sd_rotation,"
-              "minor_faults,odometry_scale");
+              "minor_faults,odometry_scale,ms_map_wait");
     locus::ScanStats s;
     s.index = 12;
     s.stamp = 1630577759.0689471;
@@ -136,10 +136,11 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
     s.sdRotation = 0.00098765;
     s.minorFaults = 37;
     s.odometryScale = 0.987654321;
+    s.msMapWait = 2.71828;
     EXPECT_EQ(locus::statsCsvRow(s),
               "12,1630577759.068947,18382,3226,0.4770,18.854,7.853,6.785,3.947,0.001,3,4,0.616341,"
               "4.67101e-05,0.9526,4.879,constant_velocity,0,1,3,0,1,0,a  b  c ,4359,2,1,1,17.000,1,"
-              "31.26,5,0.01235,0.0009877,37,0.98765\n");
+              "31.26,5,0.01235,0.0009877,37,0.98765,2.718\n");
 }
 
 TEST(VizStatsCsv, WrittenRowsReadBackEqual)
@@ -186,6 +187,7 @@ TEST(VizStatsCsv, WrittenRowsReadBackEqual)
         s.sdRotation = 0.001 * double(1 << i);  // exact in "%.4g" and binary
         s.minorFaults = 3 * i + 1;
         s.odometryScale = 1.0 + 0.125 * k;
+        s.msMapWait = 0.5 * k;
     }
     const std::string path = locus::test::scratchDir("viz_csv_roundtrip") + "/s.csv";
     {
@@ -210,6 +212,7 @@ TEST(VizStatsCsv, WrittenRowsReadBackEqual)
         EXPECT_EQ(a.cpuMs, b.cpuMs);
         EXPECT_EQ(a.minorFaults, b.minorFaults);
         EXPECT_EQ(a.odometryScale, b.odometryScale);
+        EXPECT_EQ(a.msMapWait, b.msMapWait);
         EXPECT_EQ(a.s2sIterations, b.s2sIterations);
         EXPECT_EQ(a.s2mIterations, b.s2mIterations);
         EXPECT_EQ(a.s2sCost, b.s2sCost);

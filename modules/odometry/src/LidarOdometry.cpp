@@ -188,11 +188,18 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
         const Eigen::Isometry3d delta = matcher_.scanToScan(source, scan.leafSize, predicted, st);
         if (params_.scanToScan.enabled) st.msScanToScan = msSince(ts);
         ts = Clock::now();
+        auto target = map_.target();  // double_buffered: may wait for a rebuild (msMapWait)
+        const double msMapWait = msSince(ts);
         const MapMatch m =
-            matcher_.scanToMap(source, scan.leafSize, map_.target(), prevPose, prevPose * delta,
-                               predicted, prior_.predictConstantVelocity(prevStamp_, refStamp),
+            matcher_.scanToMap(source, scan.leafSize, target, prevPose, prevPose * delta, predicted,
+                               prior_.predictConstantVelocity(prevStamp_, refStamp),
                                prior_.gravityPrior(refStamp), st);
-        if (params_.scanToMap.enabled) st.msScanToMap = msSince(ts);
+        target.reset();  // the snapshot is not held through the map update
+        if (params_.scanToMap.enabled)
+        {
+            st.msScanToMap = msSince(ts);
+            st.msMapWait = msMapWait;
+        }
         pose_ = m.pose;
         if (m.covariance) covariance_ = *m.covariance;
         std::optional<Eigen::Isometry3d> velocityDelta;

@@ -65,6 +65,7 @@ const Column kColumns[] = {
     {"sd_rotation", false, &ScanStats::sdRotation, "%.4g"},
     {"minor_faults", false, &ScanStats::minorFaults},
     {"odometry_scale", false, &ScanStats::odometryScale, "%.5f"},
+    {"ms_map_wait", false, &ScanStats::msMapWait, "%.3f"},
 };
 
 template <class T>
