@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <locus/preprocess/NormalEstimator.h>
 #include <locus/registration/GicpCovariance.h>
 #include <locus/registration/Registration.h>
 
@@ -628,4 +629,71 @@ TEST(Registration, PlaneHessianHasNoInformationAlongAFeaturelessCorridor)
     EXPECT_NEAR(r.hessian(0, 0), 3000 * 0.5, 1e-6);         // x is in-plane for every surface
     EXPECT_NEAR(r.planeHessian(1, 1), 2000 * 500.0, 1e-3);  // the two walls
     EXPECT_NEAR(r.planeHessian(2, 2), 1000 * 500.0, 1e-3);  // the floor
+}
+
+TEST(Registration, ACycleOfCorrespondenceSetsEndsAtTheMeanOfItsPoses)
+{
+    // Noisy room surfaces sampled twice, normals (and tilts) estimated from the noise: from this
+    // guess the iteration alternates between two correspondence sets a step apart, each solving
+    // to the other's pose (what capped ~0.1-0.5 % of the scan-to-submap alignments of the
+    // simulator runs at max_iterations). Seed 142 found by searching seeds 1..300.
+    const unsigned seed = 142;
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.02f);
+    locus::PointCloud target = locus::test::syntheticRoom(seed, 150);
+    locus::PointCloud other = locus::test::syntheticRoom(seed + 777, 150);
+    for (auto* c : {&target, &other})
+        for (std::size_t i = 0; i < c->size(); i++)
+        {
+            c->x[i] += noise(rng);
+            c->y[i] += noise(rng);
+            c->z[i] += noise(rng);
+        }
+    locus::NormalEstimatorParams np;
+    np.k = 10;
+    np.tilt_variance = true;
+    locus::NormalEstimator ne(np);
+    ne.compute(target, Eigen::Vector3f::Zero());
+    ne.compute(other, Eigen::Vector3f::Zero());
+    const Eigen::Isometry3d T = knownMotion();
+    const Eigen::Isometry3d Ti = T.inverse();
+    locus::PointCloud sourceCloud;
+    locus::transformCloud(other, Ti.linear(), Ti.translation(), sourceCloud);
+    const locus::RegistrationSource source(sourceCloud);
+    locus::CloudTarget tgt(target);
+    RegistrationParams p;
+    p.residual = ResidualType::NormalGicp;
+    p.normalTilt = true;
+    p.maxCorrespondenceDistance = 0.5;
+    p.maxIterations = 50;
+    p.transformationEpsilon = 1e-4;
+    const Eigen::Isometry3d guess = T * Eigen::Translation3d(0.05, 0.03, 0);
+    Registration reg(1);
+    const auto r = reg.align(source, tgt, guess, p);
+    ASSERT_TRUE(r.valid);
+    EXPECT_TRUE(r.cycled);
+    EXPECT_FALSE(r.converged);
+    ASSERT_GE(r.iterations, 2);
+    EXPECT_LT(r.iterations, p.maxIterations);  // stopped at the cycle, not at the cap
+    // The two poses of the cycle: where the iteration stands after iterations - 1 and iterations
+    // steps (runs capped there stop before detecting it). They are more than a converged step
+    // apart, and the result is their mean in the registration tangent.
+    RegistrationParams shorter = p;
+    shorter.maxIterations = r.iterations - 1;
+    const auto a = reg.align(source, tgt, guess, shorter);
+    shorter.maxIterations = r.iterations;
+    const auto b = reg.align(source, tgt, guess, shorter);
+    EXPECT_FALSE(a.cycled);
+    EXPECT_FALSE(b.cycled);
+    const Eigen::Isometry3d ab = a.T.inverse() * b.T;
+    EXPECT_GT(std::max(ab.translation().norm(), rotErrDeg(a.T, b.T) * M_PI / 180),
+              p.transformationEpsilon);
+    EXPECT_LT((r.T.translation() - 0.5 * (a.T.translation() + b.T.translation())).norm(), 1e-12);
+    const Eigen::AngleAxisd half(b.T.linear() * a.T.linear().transpose());
+    const Eigen::Matrix3d Rmid =
+        Eigen::AngleAxisd(0.5 * half.angle(), half.axis()).toRotationMatrix() * a.T.linear();
+    EXPECT_LT(rotErrDeg(r.T, Eigen::Isometry3d(Rmid)), 1e-9);
+    // And it is a good estimate: within the noise of the true motion.
+    EXPECT_LT((r.T.translation() - T.translation()).norm(), 0.02);
+    EXPECT_LT(rotErrDeg(r.T, T), 0.2);
 }

@@ -343,6 +343,22 @@ struct Registration::Impl
     std::vector<Match> matches;      // compacted, in source order
     std::vector<double> residuals2;  // scratch: the matches' e^2 for the robust scale
     std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
+    // This alignment's iterations (cycle detection): the poses associated, and their
+    // correspondence sets as hashes.
+    std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> visited;
+    std::vector<std::uint64_t> associations;
+
+    /// FNV-1a hash of corr (which target point each source point matched, or none).
+    std::uint64_t correspondenceHash() const
+    {
+        std::uint64_t h = 1469598103934665603ull;
+        for (const std::int32_t c : corr)
+        {
+            h ^= static_cast<std::uint32_t>(c);
+            h *= 1099511628211ull;
+        }
+        return h;
+    }
     QuadraticGicpCost cost;
     Se3Manifold manifold;
     PlanarSe3Manifold planarManifold;
@@ -697,6 +713,21 @@ AlignmentScore Registration::score(const RegistrationSource& source,
     return out;
 }
 
+namespace
+{
+/// Mean of nearby poses [first, last) in the registration tangent around the first one
+/// (TangentOffset.h): translations averaged, rotations averaged in the tangent.
+template <class It>
+Eigen::Isometry3d meanPose(It first, It last)
+{
+    const Eigen::Isometry3d P = *first;
+    Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+    double n = 0;
+    for (It i = first; i != last; ++i, n += 1) d += tangentOffset(*i, P);
+    return applyTangentOffset(P, d / n);
+}
+}  // namespace
+
 Registration::Registration(int threads) : pool_(threads), impl_(std::make_unique<Impl>()) {}
 Registration::~Registration() = default;
 
@@ -735,10 +766,36 @@ RegistrationResult Registration::align(const RegistrationSource& source,
     const PriorCosts priorCosts(priors);
 
     Eigen::Isometry3d T = res.T;
+    // Per iteration: the pose associated and a hash of its correspondence set (cycle detection).
+    auto& visited = impl_->visited;
+    auto& associations = impl_->associations;
+    visited.clear();
+    associations.clear();
+    bool cycled = false;
     for (int it = 0; it < p.maxIterations; it++)
     {
         if (!impl_->associate(in, T, it > 0, pool_, res)) break;
         res.valid = true;
+        // A cycle: this pose found exactly the correspondences of an earlier iteration, though
+        // not those of the previous one (that is ordinary convergence). The frozen problem is then
+        // the one solved then, and the iteration repeats the same poses (typically two
+        // correspondence sets a step apart, each solving to the other's pose) until
+        // max_iterations. The poses since that iteration are equally fixed points of the cycle:
+        // the estimate is their mean, associated again below.
+        const std::uint64_t h = impl_->correspondenceHash();
+        if (!associations.empty() && h != associations.back())
+        {
+            const auto j = std::find(associations.begin(), associations.end() - 1, h);
+            if (j != associations.end() - 1)
+            {
+                visited.push_back(T);
+                T = meanPose(visited.begin() + (j - associations.begin()) + 1, visited.end());
+                cycled = true;
+                break;
+            }
+        }
+        visited.push_back(T);
+        associations.push_back(h);
         Mat13 Q;
         accumulateQuadraticForm(impl_->matches, pool_, impl_->partial, Q);
         // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
@@ -757,6 +814,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
         }
     }
     res.T = T;
+    res.cycled = cycled;
     // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
     // was below transformation_epsilon, so the correspondences of the last iteration (found one
     // step earlier) are kept instead of searching again; otherwise associate at the final pose.

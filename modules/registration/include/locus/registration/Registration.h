@@ -174,6 +174,9 @@ struct RegistrationResult
     Eigen::Matrix3d normalScatterEigenvectors = Eigen::Matrix3d::Identity();
     int iterations = 0;
     bool converged = false;
+    /// The iteration came back to a pose it had visited (a cycle of correspondence sets, which
+    /// max_iterations would otherwise end): T is the mean of the cycle's poses.
+    bool cycled = false;
     bool valid = false;  ///< false: too few correspondences (T is then the initial guess)
     std::size_t correspondences = 0;
     double inlierRatio = 0;  ///< correspondences / source points
