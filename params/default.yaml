@@ -107,6 +107,11 @@ scan_to_scan:           # paper step 7
   # normal by tilt x |offset|^2, the most a normal that far off can move its plane's distance.
   # Off here, on in scan_to_map (the stage chosen in session 8 on BALM every 2nd scan).
   normal_tilt: false
+  # stop_on_cycle: end an iteration that came back to an earlier pose and correspondence set
+  # (a cycle that would run to max_iterations) at the mean of the cycle's poses. Off: on the
+  # 500 m protocol it removed the capped (~30 ms) alignments at unchanged 3D accuracy, but the
+  # 2D Radish runs with odometry came out ~5-7 % less crisp (issue-14 note, session 11).
+  stop_on_cycle: false
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -130,6 +135,7 @@ scan_to_map:            # paper step 8
   # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %) and urban seed 103 drifts more in z
   # (0.28 -> 0.55 % pure lidar): the widening is isotropic (see the note).
   normal_tilt: true
+  stop_on_cycle: false  # as in scan_to_scan
 
 keyframes:              # paper step 9
   translation: 1.0

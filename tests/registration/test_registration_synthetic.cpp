@@ -669,6 +669,11 @@ TEST(Registration, ACycleOfCorrespondenceSetsEndsAtTheMeanOfItsPoses)
     p.transformationEpsilon = 1e-4;
     const Eigen::Isometry3d guess = T * Eigen::Translation3d(0.05, 0.03, 0);
     Registration reg(1);
+    // Without the test (the LOCUS 2.0 behaviour) the cycle runs to the cap.
+    const auto capped = reg.align(source, tgt, guess, p);
+    EXPECT_FALSE(capped.cycled);
+    EXPECT_EQ(capped.iterations, p.maxIterations);
+    p.stopOnCycle = true;
     const auto r = reg.align(source, tgt, guess, p);
     ASSERT_TRUE(r.valid);
     EXPECT_TRUE(r.cycled);
@@ -685,6 +690,10 @@ TEST(Registration, ACycleOfCorrespondenceSetsEndsAtTheMeanOfItsPoses)
     const auto b = reg.align(source, tgt, guess, shorter);
     EXPECT_FALSE(a.cycled);
     EXPECT_FALSE(b.cycled);
+    // The capped run ends on one of them: the cycle is real, not slow convergence.
+    EXPECT_LT(std::min((capped.T.translation() - a.T.translation()).norm(),
+                       (capped.T.translation() - b.T.translation()).norm()),
+              1e-6);
     const Eigen::Isometry3d ab = a.T.inverse() * b.T;
     EXPECT_GT(std::max(ab.translation().norm(), rotErrDeg(a.T, b.T) * M_PI / 180),
               p.transformationEpsilon);

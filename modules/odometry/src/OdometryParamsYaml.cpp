@@ -68,6 +68,7 @@ void readRegistration(YamlSection s, StageParams& st)
     r.robustScaleFromResiduals =
         s.getBool("robust_scale_from_residuals", r.robustScaleFromResiduals);
     r.normalTilt = s.getBool("normal_tilt", r.normalTilt);
+    r.stopOnCycle = s.getBool("stop_on_cycle", r.stopOnCycle);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxSpeed = s.getDouble("max_speed", st.maxSpeed, 1e-3, 1000.0);
     st.maxAngularSpeed = s.getDouble("max_angular_speed", st.maxAngularSpeed, 1e-3, 1000.0);

@@ -776,16 +776,29 @@ RegistrationResult Registration::align(const RegistrationSource& source,
     {
         if (!impl_->associate(in, T, it > 0, pool_, res)) break;
         res.valid = true;
-        // A cycle: this pose found exactly the correspondences of an earlier iteration, though
-        // not those of the previous one (that is ordinary convergence). The frozen problem is then
+        // A cycle: this pose is back (within transformation_epsilon, the convergence test) at the
+        // pose of an earlier iteration and found exactly its correspondences, though not those of
+        // the previous iteration (that would be ordinary convergence). The frozen problem is then
         // the one solved then, and the iteration repeats the same poses (typically two
         // correspondence sets a step apart, each solving to the other's pose) until
         // max_iterations. The poses since that iteration are equally fixed points of the cycle:
         // the estimate is their mean, associated again below.
-        const std::uint64_t h = impl_->correspondenceHash();
-        if (!associations.empty() && h != associations.back())
+        const std::uint64_t h = p.stopOnCycle ? impl_->correspondenceHash() : 0;
+        if (p.stopOnCycle && !associations.empty() && h != associations.back())
         {
-            const auto j = std::find(associations.begin(), associations.end() - 1, h);
+            auto j = associations.end() - 1;
+            for (auto k = associations.begin(); k != associations.end() - 1; ++k)
+            {
+                if (*k != h) continue;
+                const Eigen::Isometry3d d =
+                    visited[std::size_t(k - associations.begin())].inverse() * T;
+                if (d.translation().norm() < p.transformationEpsilon &&
+                    rotationAngle(d.linear()) < p.transformationEpsilon)
+                {
+                    j = k;
+                    break;
+                }
+            }
             if (j != associations.end() - 1)
             {
                 visited.push_back(T);

@@ -70,6 +70,11 @@ struct RegistrationParams
     /// at 1 = isotropic). A normal fitted to a single ring then no longer pins the pose across the
     /// ring. Off, or without tilts: the LOCUS 2.0 covariances.
     bool normalTilt = false;
+    /// Stop when the iteration has entered a cycle: back within transformationEpsilon at the
+    /// pose of an earlier iteration (not the previous one) with exactly its correspondences, so
+    /// it would repeat the same poses until maxIterations; the result is then the mean of the
+    /// cycle's poses (RegistrationResult::cycled). Off: iterate to maxIterations (LOCUS 2.0).
+    bool stopOnCycle = false;
     int minCorrespondences = 20;
     /// ClassicGicp: neighbours of each point's covariance (the odometry uses its normals' k).
     int classicNeighbours = 20;
@@ -174,8 +179,8 @@ struct RegistrationResult
     Eigen::Matrix3d normalScatterEigenvectors = Eigen::Matrix3d::Identity();
     int iterations = 0;
     bool converged = false;
-    /// The iteration came back to a pose it had visited (a cycle of correspondence sets, which
-    /// max_iterations would otherwise end): T is the mean of the cycle's poses.
+    /// RegistrationParams::stopOnCycle: the iteration came back to a pose and correspondence set
+    /// it had visited (a cycle, which only maxIterations would end): T is the mean of its poses.
     bool cycled = false;
     bool valid = false;  ///< false: too few correspondences (T is then the initial guess)
     std::size_t correspondences = 0;
