@@ -88,16 +88,9 @@ TEST(OdometryParams, StopOnCycleIsReadPerStage)
     const auto p = locus::parseOdometryParams("scan_to_map: {stop_on_cycle: true}\n", "p.yaml");
     EXPECT_TRUE(p.scanToMap.registration.stopOnCycle);
     EXPECT_FALSE(p.scanToScan.registration.stopOnCycle);
-    try
-    {
-        locus::parseOdometryParams("scan_to_scan: {stop_on_cycle: 3}\n", "p.yaml");
-        FAIL() << "a non-boolean was accepted";
-    }
-    catch (const locus::Error& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("scan_to_scan.stop_on_cycle"), std::string::npos)
-            << e.what();
-    }
+    const std::string e = errorOf("scan_to_scan: {stop_on_cycle: 3}\n");
+    EXPECT_NE(e.find("p.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find("scan_to_scan.stop_on_cycle"), std::string::npos) << e;
 }
 
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
