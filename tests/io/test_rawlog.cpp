@@ -289,6 +289,9 @@ TEST(IoRawlog, ActionsMrptCrashesOnAreNamedErrors)
 
     expectFails(write("null_action.rawlog", collectionOf([](auto& a) { a.WriteObject(nullptr); })),
                 "CActionCollection entry #0 is a null object, not an action");
+    const auto nullInCollection = collectionOf([](auto& a) { a.WriteObject(nullptr); });
+    expectFails(write("nested_collection.rawlog", collectionOf(nullInCollection)),
+                "CActionCollection entry #0 is an action collection, not an action");
     expectFails(
         write("observation_as_action.rawlog", collectionOf([](auto& a) { a << *makeScan(1); })),
         "entry #0 is of class mrpt::obs::CObservationPointCloud, not an action");

@@ -63,6 +63,12 @@ mrpt::serialization::CSerializable::Ptr readActionCollection(GzInputStream& in,
     auto actions = mrpt::obs::CActionCollection::Create();
     for (std::uint32_t i = 0; i < n; i++)
     {
+        // A collection inside a collection is no action; refused before reading it, so that
+        // nested ones cannot recurse here without bound.
+        const auto entry = peekObjectHeader(in, 0);
+        if (entry && isClass(*entry, CLASS_ID(mrpt::obs::CActionCollection)))
+            throw std::runtime_error("CActionCollection entry #" + std::to_string(i) +
+                                     " is an action collection, not an action");
         const auto object = readObjectChecked(in, arch);
         const auto action = std::dynamic_pointer_cast<mrpt::obs::CAction>(object);
         if (!action)
