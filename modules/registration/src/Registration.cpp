@@ -807,8 +807,11 @@ RegistrationResult Registration::align(const RegistrationSource& source,
                 break;
             }
         }
-        visited.push_back(T);
-        associations.push_back(h);
+        if (p.stopOnCycle)
+        {
+            visited.push_back(T);
+            associations.push_back(h);
+        }
         Mat13 Q;
         accumulateQuadraticForm(impl_->matches, pool_, impl_->partial, Q);
         // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
