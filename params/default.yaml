@@ -108,10 +108,13 @@ scan_to_scan:           # paper step 7
   # Off here, on in scan_to_map (the stage chosen in session 8 on BALM every 2nd scan).
   normal_tilt: false
   # stop_on_cycle: end an iteration that came back to an earlier pose and correspondence set
-  # (a cycle that would run to max_iterations) at the mean of the cycle's poses. Off: on the
-  # 500 m protocol it removed the capped (~30 ms) alignments at unchanged 3D accuracy, but the
-  # 2D Radish runs with odometry came out ~5-7 % less crisp (issue-14 note, session 11).
-  stop_on_cycle: false
+  # (a cycle that would run to max_iterations) at the mean of the cycle's poses. On (issue-14
+  # note, session 12): on the 500 m protocol the capped (~30 ms) alignments are gone (worst-row
+  # cpu max/median 8.99/8.71 -> 1.85/1.71) and accuracy moves both ways within the runs' own
+  # path dependence (23 rows within target either way; largest changes: cave s203 lidar 0.173 ->
+  # 0.091 %, tunnel s101 wheel 0.717 -> 0.756 %). 2D Radish (params/radish_2d.yaml, 10 starts
+  # each): map cells at 0.1 m within one standard error but for ACES without odometry (+2.5 %).
+  stop_on_cycle: true
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -135,7 +138,7 @@ scan_to_map:            # paper step 8
   # (0.72/0.46/0.79/0.82 -> 0.75/0.52/0.92/0.72 %) and urban seed 103 drifts more in z
   # (0.28 -> 0.55 % pure lidar): the widening is isotropic (see the note).
   normal_tilt: true
-  stop_on_cycle: false  # as in scan_to_scan
+  stop_on_cycle: true  # as in scan_to_scan
 
 keyframes:              # paper step 9
   translation: 1.0
