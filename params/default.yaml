@@ -115,6 +115,13 @@ scan_to_scan:           # paper step 7
   # 0.091 %, tunnel s101 wheel 0.717 -> 0.756 %). 2D Radish (params/radish_2d.yaml, 10 starts
   # each): map cells at 0.1 m within one standard error but for ACES without odometry (+2.5 %).
   stop_on_cycle: true
+  # normal_distance_only (normal_gicp): keep only each pair's distance along the target normal,
+  # whitened by its variance n^T S n under both covariances; GICP's in-plane offsets of nearest-
+  # neighbour pairs drag the pose towards the map's samples (along a tunnel, backwards). Off:
+  # in scan_to_map on the 500 m protocol (issue-14 note, session 12) pure-lidar tunnels 0.73-0.95x
+  # the APE max (s202 3.37 -> 2.45 %), but the wheel tunnels 0.91-1.63x (the drag had been
+  # cancelling part of the wheels' +0.7 % slip) and caves / urban both ways.
+  normal_distance_only: false
 
 scan_to_map:            # paper step 8
   enabled: true
@@ -139,6 +146,7 @@ scan_to_map:            # paper step 8
   # (0.28 -> 0.55 % pure lidar): the widening is isotropic (see the note).
   normal_tilt: true
   stop_on_cycle: true  # as in scan_to_scan
+  normal_distance_only: false  # as in scan_to_scan
 
 keyframes:              # paper step 9
   translation: 1.0

@@ -93,6 +93,21 @@ TEST(OdometryParams, StopOnCycleIsReadPerStage)
     EXPECT_NE(e.find("scan_to_scan.stop_on_cycle"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, NormalDistanceOnlyIsReadPerStageForNormalGicp)
+{
+    EXPECT_FALSE(locus::OdometryParams::defaults().scanToMap.registration.normalDistanceOnly);
+    const auto p =
+        locus::parseOdometryParams("scan_to_map: {normal_distance_only: true}\n", "p.yaml");
+    EXPECT_TRUE(p.scanToMap.registration.normalDistanceOnly);
+    EXPECT_FALSE(p.scanToScan.registration.normalDistanceOnly);
+    // Only the normal-GICP residual has an in-plane part to drop.
+    const std::string e =
+        errorOf("scan_to_scan: {residual: point_to_plane, normal_distance_only: true}\n");
+    EXPECT_NE(e.find("p.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find("scan_to_scan.normal_distance_only"), std::string::npos) << e;
+    EXPECT_NE(e.find("normal_gicp"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

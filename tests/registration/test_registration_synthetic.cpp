@@ -631,6 +631,87 @@ TEST(Registration, PlaneHessianHasNoInformationAlongAFeaturelessCorridor)
     EXPECT_NEAR(r.planeHessian(2, 2), 1000 * 500.0, 1e-3);  // the floor
 }
 
+TEST(Registration, NormalDistanceOnlyRecoversKnownTransformTo1e4)
+{
+    Scene s;
+    locus::CloudTarget target(s.target);
+    RegistrationParams p;
+    p.normalDistanceOnly = true;
+    p.maxIterations = 50;
+    p.transformationEpsilon = 1e-7;
+    Registration reg(1);
+    const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), p);
+    ASSERT_TRUE(r.valid);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT((r.T.translation() - s.T.translation()).norm(), 1e-4)
+        << r.T.translation().transpose();
+    EXPECT_LT(rotErrDeg(r.T, s.T), 1e-4 * 180 / M_PI);
+    EXPECT_GT(r.inlierRatio, 0.99);
+}
+
+TEST(Registration, NormalDistanceOnlyLeavesAFeaturelessCorridorsAxisToThePrior)
+{
+    // Two walls (normals +-y) and a floor (normal z) along x, sampled twice at random: the map
+    // and a scan of the same surfaces, the scan taken 0.05 m further along x. Nothing observes x;
+    // the in-plane offsets of GICP's nearest-neighbour pairs are those of two random samplings.
+    auto corridor = [](unsigned seed)
+    {
+        locus::PointCloud c;
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<float> U(-10, 10), V(-1, 2);
+        for (int i = 0; i < 3000; i++)
+        {
+            const int wall = i % 3;
+            const float x = U(rng), h = V(rng);
+            if (wall < 2)
+                c.push_back(x, wall ? 2.f : -2.f, h);
+            else
+                c.push_back(x, h, -1.f);
+            c.nx.push_back(0);
+            c.ny.push_back(wall == 0 ? 1.f : wall == 1 ? -1.f : 0.f);
+            c.nz.push_back(wall == 2 ? 1.f : 0.f);
+        }
+        return c;
+    };
+    const locus::PointCloud map = corridor(3), scanAtOrigin = corridor(4);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0.05, 0.02, -0.01);
+    locus::PointCloud scan;
+    const Eigen::Isometry3d Ti = T.inverse();
+    locus::transformCloud(scanAtOrigin, Ti.linear(), Ti.translation(), scan);
+    locus::CloudTarget target(map);
+    RegistrationParams p;
+    p.maxCorrespondenceDistance = 0.5;
+    p.maxIterations = 50;
+    p.transformationEpsilon = 1e-8;
+    Eigen::Isometry3d prior = T;
+    prior.translation() += Eigen::Vector3d(0.03, 0.01, 0.01);  // off along every axis
+    locus::RegistrationPriors priors;
+    priors.motion = locus::PosePrior{prior, 0.01, 0.005};
+    Registration reg(1);
+    const auto gicp = reg.align(scan, target, prior, p, priors);
+    p.normalDistanceOnly = true;
+    const auto r = reg.align(scan, target, prior, p, priors);
+    ASSERT_TRUE(gicp.valid);
+    ASSERT_TRUE(r.valid);
+    // The surfaces give y and z (and the rotation) whatever the residual.
+    for (const auto* q : {&gicp, &r})
+    {
+        EXPECT_NEAR(q->T.translation().y(), T.translation().y(), 1e-3);
+        EXPECT_NEAR(q->T.translation().z(), T.translation().z(), 1e-3);
+    }
+    // Along x only the prior informs: the distances to the planes leave it exactly there, while
+    // GICP's in-plane terms move it by the samplings' mean offset.
+    EXPECT_NEAR(r.T.translation().x(), prior.translation().x(), 1e-9);
+    EXPECT_GT(std::abs(gicp.T.translation().x() - prior.translation().x()), 1e-4);
+    EXPECT_NEAR(r.hessian(0, 0), 0.0, 1e-9);
+    EXPECT_GT(gicp.hessian(0, 0), 1000.0);
+    // A floor point's plane distance has variance n^T S n = 2 eps (both normals equal): z gets
+    // 1/(2 eps) per matched floor point (a few of the 1000 have no map point within the gate).
+    EXPECT_NEAR(r.hessian(2, 2), 1000 * 0.5 / p.covarianceEpsilon,
+                0.02 * 1000 * 0.5 / p.covarianceEpsilon);
+}
+
 TEST(Registration, ACycleOfCorrespondenceSetsEndsAtTheMeanOfItsPoses)
 {
     // Noisy room surfaces sampled twice, normals (and tilts) estimated from the noise: from this

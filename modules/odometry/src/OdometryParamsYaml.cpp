@@ -69,6 +69,7 @@ void readRegistration(YamlSection s, StageParams& st)
         s.getBool("robust_scale_from_residuals", r.robustScaleFromResiduals);
     r.normalTilt = s.getBool("normal_tilt", r.normalTilt);
     r.stopOnCycle = s.getBool("stop_on_cycle", r.stopOnCycle);
+    r.normalDistanceOnly = s.getBool("normal_distance_only", r.normalDistanceOnly);
     r.minCorrespondences = s.getInt("min_correspondences", r.minCorrespondences, 6, 1000000);
     st.maxSpeed = s.getDouble("max_speed", st.maxSpeed, 1e-3, 1000.0);
     st.maxAngularSpeed = s.getDouble("max_angular_speed", st.maxAngularSpeed, 1e-3, 1000.0);
@@ -245,10 +246,16 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     top.finish();
     for (const auto& [stage, name] :
          {std::pair{&p.scanToScan, "scan_to_scan"}, std::pair{&p.scanToMap, "scan_to_map"}})
+    {
+        if (stage->registration.normalDistanceOnly &&
+            stage->registration.residual != ResidualType::NormalGicp)
+            throw Error(origin + ": key '" + name +
+                        ".normal_distance_only': applies to residual normal_gicp only");
         if (stage->registration.normalTilt && !p.preprocess.normals.tilt_variance)
             throw Error(origin + ": key '" + name +
                         ".normal_tilt': needs preprocess.normals.tilt_variance: true (the normals' "
                         "tilts are computed there)");
+    }
     p.validate();
     return p;
 }

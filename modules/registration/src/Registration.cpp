@@ -272,6 +272,14 @@ struct PriorCosts
     }
 };
 
+/// Degrees of freedom of one match's whitened residual e^2 = r^T M r.
+int residualDimension(const RegistrationParams& p)
+{
+    const bool alongNormal = p.residual == ResidualType::PointToPlane ||
+                             (p.residual == ResidualType::NormalGicp && p.normalDistanceOnly);
+    return alongNormal ? 1 : 3;
+}
+
 double elapsedMsSince(std::chrono::steady_clock::time_point t0)
 {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -415,9 +423,16 @@ void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Ei
             const Eigen::Matrix3d* cb = in.target.covariance(idx);
             Cb = cb ? *cb : covarianceFromNormal(in.target.normal(idx), eps);
         }
-        // S is symmetric positive definite (eps > 0): closed-form 3x3 inverse.
         const Eigen::Matrix3d S = Cb + R * Ca * R.transpose();
-        m.M = S.inverse();
+        if (p.normalDistanceOnly && p.residual == ResidualType::NormalGicp)
+        {
+            // RegistrationParams::normalDistanceOnly: n^T r ~ N(0, n^T S n), the in-plane part
+            // of r marginalised out (n^T S n >= 2 eps > 0).
+            const Eigen::Vector3d nb = in.target.normal(idx);
+            m.M = nb * nb.transpose() / nb.dot(S * nb);
+        }
+        else
+            m.M = S.inverse();  // S is symmetric positive definite (eps > 0): closed-form 3x3
     }
     if (p.robustLoss != RobustLoss::None)
     {
@@ -472,11 +487,13 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
     if (in.p.robustLoss != RobustLoss::None && in.p.robustScaleFromResiduals && !matches.empty())
     {
         // the robust residual sigma of this association: the median e^2 over that of chi^2(3)
+        // (chi^2(1) for residuals along a normal)
         residuals2.resize(matches.size());
         for (std::size_t k = 0; k < matches.size(); k++) residuals2[k] = matches[k].e2;
         const auto mid = residuals2.begin() + std::ptrdiff_t(residuals2.size() / 2);
         std::nth_element(residuals2.begin(), mid, residuals2.end());
-        const double sigma = std::sqrt(std::max(*mid, 1e-18) / 2.366);
+        const double chi2Median = residualDimension(in.p) == 1 ? 0.4549 : 2.366;
+        const double sigma = std::sqrt(std::max(*mid, 1e-18) / chi2Median);
         const double c = in.p.robustScale * sigma;
         for (Match& m : matches) m.M *= robustWeight(in.p.robustLoss, m.e2, c);
     }
@@ -591,7 +608,7 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     else
         res.conditionNumber =
             res.translationEigenvalues(2) / std::max(res.translationEigenvalues(0), 1e-12);
-    const double dof = (p.residual == ResidualType::PointToPlane ? 1.0 : 3.0) * m - 6.0;
+    const double dof = double(residualDimension(p)) * m - 6.0;
     const double sigma2 = dof > 0 ? sumE2 / dof : 1.0;
     res.residualVariance = sigma2;
     // With the motion prior the estimate is the maximum a posteriori of lidar information H (the

@@ -54,7 +54,8 @@ struct RegistrationParams
     double robustScale = 1.0;  ///< in units of the whitened residual
     /// The kernel's scale follows the residuals (issue 14, item 3): at every association it is
     /// robustScale times the robust residual sigma of the matches, sqrt(median(e^2) / 2.366)
-    /// (2.366: the median of a chi-square with 3 degrees of freedom; e^2 = r^T M r), so the
+    /// (2.366: the median of a chi-square with 3 degrees of freedom; 0.455, that of 1, for
+    /// residuals along a normal: point_to_plane, normalDistanceOnly; e^2 = r^T M r), so the
     /// kernel widens with a noisy scan and narrows with a clean one instead of being one number.
     bool robustScaleFromResiduals = false;
     /// A gate that grows with the source point's range |a|: gate(a)^2 =
@@ -70,6 +71,14 @@ struct RegistrationParams
     /// at 1 = isotropic). A normal fitted to a single ring then no longer pins the pose across the
     /// ring. Off, or without tilts: the LOCUS 2.0 covariances.
     bool normalTilt = false;
+    /// NormalGicp: keep only each match's distance along the target's normal, whitened by its
+    /// marginal variance n^T S n under both covariances (S = C_b + R C_a R^T, tilts included),
+    /// instead of the whole 3D residual r^T S^-1 r. The in-plane offset of a nearest-neighbour
+    /// pair is not a measurement of the motion: on a self-similar surface it points from the
+    /// scan's samples to the map's and drags the pose towards the map (along a tunnel's axis,
+    /// against the direction of travel). Marginalising it out leaves the distance to the plane,
+    /// a 1-degree-of-freedom residual. Off: GICP from normals (LOCUS 2.0).
+    bool normalDistanceOnly = false;
     /// Stop when the iteration has entered a cycle: back within transformationEpsilon at the
     /// pose of an earlier iteration (not the previous one) with exactly its correspondences, so
     /// it would repeat the same poses until maxIterations; the result is then the mean of the
