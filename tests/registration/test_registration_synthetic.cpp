@@ -31,6 +31,28 @@ double rotErrDeg(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B)
     return Eigen::AngleAxisd(A.linear().transpose() * B.linear()).angle() * 180.0 / M_PI;
 }
 
+/// 3000 random samples (seed) of two walls at y = +-2 (normals +-y) and a floor at z = -1
+/// (normal z), x in [-10, 10]: a featureless corridor along x.
+locus::PointCloud wallsAndFloorAlongX(unsigned seed)
+{
+    locus::PointCloud c;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> U(-10, 10), V(-1, 2);
+    for (int i = 0; i < 3000; i++)
+    {
+        const int wall = i % 3;
+        const float x = U(rng), h = V(rng);
+        if (wall < 2)
+            c.push_back(x, wall ? 2.f : -2.f, h);
+        else
+            c.push_back(x, h, -1.f);
+        c.nx.push_back(0);
+        c.ny.push_back(wall == 0 ? 1.f : wall == 1 ? -1.f : 0.f);
+        c.nz.push_back(wall == 2 ? 1.f : 0.f);
+    }
+    return c;
+}
+
 // The source is the target scene seen from a pose T: source = T^-1 * target. Registration from
 // identity must return T_target_source = T.
 struct Scene
@@ -602,21 +624,7 @@ TEST(Registration, PlaneHessianHasNoInformationAlongAFeaturelessCorridor)
 {
     // Two parallel walls (normals +-y) and a floor (normal z): the surfaces say nothing about x,
     // GICP's in-plane association terms do.
-    locus::PointCloud c;
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> U(-10, 10), V(-1, 2);
-    for (int i = 0; i < 3000; i++)
-    {
-        const int wall = i % 3;
-        const float x = U(rng), h = V(rng);
-        if (wall < 2)
-            c.push_back(x, wall ? 2.f : -2.f, h);
-        else
-            c.push_back(x, h, -1.f);
-        c.nx.push_back(0);
-        c.ny.push_back(wall == 0 ? 1.f : wall == 1 ? -1.f : 0.f);
-        c.nz.push_back(wall == 2 ? 1.f : 0.f);
-    }
+    const locus::PointCloud c = wallsAndFloorAlongX(3);
     locus::CloudTarget target(c);
     Registration reg(1);
     RegistrationParams p;
@@ -654,26 +662,7 @@ TEST(Registration, NormalDistanceOnlyLeavesAFeaturelessCorridorsAxisToThePrior)
     // Two walls (normals +-y) and a floor (normal z) along x, sampled twice at random: the map
     // and a scan of the same surfaces, the scan taken 0.05 m further along x. Nothing observes x;
     // the in-plane offsets of GICP's nearest-neighbour pairs are those of two random samplings.
-    auto corridor = [](unsigned seed)
-    {
-        locus::PointCloud c;
-        std::mt19937 rng(seed);
-        std::uniform_real_distribution<float> U(-10, 10), V(-1, 2);
-        for (int i = 0; i < 3000; i++)
-        {
-            const int wall = i % 3;
-            const float x = U(rng), h = V(rng);
-            if (wall < 2)
-                c.push_back(x, wall ? 2.f : -2.f, h);
-            else
-                c.push_back(x, h, -1.f);
-            c.nx.push_back(0);
-            c.ny.push_back(wall == 0 ? 1.f : wall == 1 ? -1.f : 0.f);
-            c.nz.push_back(wall == 2 ? 1.f : 0.f);
-        }
-        return c;
-    };
-    const locus::PointCloud map = corridor(3), scanAtOrigin = corridor(4);
+    const locus::PointCloud map = wallsAndFloorAlongX(3), scanAtOrigin = wallsAndFloorAlongX(4);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(0.05, 0.02, -0.01);
     locus::PointCloud scan;
