@@ -161,6 +161,12 @@ map:                    # paper step 10 (sliding window)
   kd_leaf_max_size: 10  # double_buffered
   ikd_delete_ratio: 0.5 # ikd_tree (alpha_del)
   ikd_balance_ratio: 0.6  # ikd_tree (alpha_bal)
+  # refine_normals (double_buffered): at each rebuild the normals of the added points and of their
+  # preprocess.normals.k nearest map points are estimated again from the map's own neighbourhoods
+  # (the better determined estimate kept: smaller tilt variance). Off: on the 500 m protocol
+  # (issue-14 note, session 13) pure-lidar tunnel s1 2.94 -> 0.64 % APE max, but static XT32M
+  # 2.7 -> 5.2 mm and the udacity data1 loop 0.099 -> 0.115 %.
+  refine_normals: false
   voxel_size: 1.0       # voxel_hash
   voxel_max_points: 20  # voxel_hash
 

@@ -44,6 +44,73 @@ TEST(DoubleBufferedMap, DeduplicationKeepsTheFirstPointOfEachVoxel)
     expectExactSearches(map, expect, q);
 }
 
+TEST(DoubleBufferedMap, RefineNormalsReestimatesThemFromTheMapsOwnNeighbourhoods)
+{
+    // A first scan sees the floor z = 0 only as one ring (a line of points: no normal of its
+    // own, carried as tilted by 10 deg with an unknown tilt); a later scan fills the floor
+    // around it. With refineNormalsK the ring's points get the floor's normal from the map;
+    // without, they keep what they came with. The later scan's own (correct) normals stay.
+    const float s10 = float(std::sin(10 * M_PI / 180)), c10 = float(std::cos(10 * M_PI / 180));
+    PointCloud ring, floor;
+    for (int i = 0; i < 30; i++)
+    {
+        ring.push_back(0.1f * float(i) + 0.05f, 0.05f, 0.0f);
+        ring.nx.push_back(s10);
+        ring.ny.push_back(0.0f);
+        ring.nz.push_back(c10);
+        ring.tilt.push_back(1.0f);
+    }
+    for (int i = 0; i < 40; i++)
+        for (int j = -5; j <= 5; j++)
+        {
+            if (j == 0) continue;  // the ring's row
+            floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+            floor.nx.push_back(0.0f);
+            floor.ny.push_back(0.0f);
+            floor.nz.push_back(1.0f);
+            floor.tilt.push_back(1e-4f);
+        }
+    for (const int k : {0, 20})
+    {
+        LocalMapParams p = exactParams("double_buffered");
+        p.refineNormalsK = k;
+        DoubleBufferedMap map(p);
+        map.insert(ring);
+        map.sync();
+        PointCloud first;
+        map.exportPoints(first);
+        ASSERT_EQ(first.size(), ring.size());
+        for (std::size_t i = 0; i < first.size(); i++)  // a line: nothing to refine yet
+            EXPECT_EQ(first.nx[i], s10) << k;
+        map.insert(floor);
+        PointCloud out;
+        map.exportPoints(out);
+        ASSERT_EQ(out.size(), ring.size() + floor.size());
+        ASSERT_TRUE(out.hasTilt());
+        std::size_t ringPoints = 0;
+        for (std::size_t i = 0; i < out.size(); i++)
+        {
+            const bool onRing = std::abs(out.y[i] - 0.05f) < 1e-6f;
+            ringPoints += onRing;
+            if (onRing && k == 0)
+            {
+                EXPECT_EQ(out.nx[i], s10);
+                EXPECT_EQ(out.tilt[i], 1.0f);
+            }
+            else
+            {
+                EXPECT_NEAR(out.nx[i], 0.0f, 1e-6) << k << " " << i;
+                EXPECT_NEAR(out.nz[i], 1.0f, 1e-6) << k << " " << i;
+            }
+            if (onRing && k > 0)
+            {
+                EXPECT_LT(out.tilt[i], 1e-6f);
+            }
+        }
+        EXPECT_EQ(ringPoints, ring.size());
+    }
+}
+
 TEST(DoubleBufferedMap, RealTimeModeServesTheLastFinishedSnapshot)
 {
     LocalMapParams p = exactParams("double_buffered");

@@ -59,6 +59,9 @@ TEST(MapFactory, RejectsBadParametersNamingTheField)
         {"ikd_tree", [](LocalMapParams& q) { q.ikdBalanceRatio = 1.0; }, "ikdBalanceRatio"},
         {"voxel_hash", [](LocalMapParams& q) { q.voxelSize = 0; }, "voxelSize"},
         {"voxel_hash", [](LocalMapParams& q) { q.voxelMaxPoints = 0; }, "voxelMaxPoints"},
+        {"double_buffered", [](LocalMapParams& q) { q.refineNormalsK = 2; }, "refineNormalsK"},
+        {"ikd_tree", [](LocalMapParams& q) { q.refineNormalsK = 20; }, "refineNormalsK"},
+        {"voxel_hash", [](LocalMapParams& q) { q.refineNormalsK = 20; }, "refineNormalsK"},
     };
     for (const auto& c : cases)
     {

@@ -108,6 +108,21 @@ TEST(OdometryParams, NormalDistanceOnlyIsReadPerStageForNormalGicp)
     EXPECT_NE(e.find("normal_gicp"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, RefineNormalsTakesTheNormalsNeighbourCount)
+{
+    EXPECT_EQ(locus::OdometryParams::defaults().map.refineNormalsK, 0);
+    const auto p = locus::parseOdometryParams(
+        "preprocess: {normals: {k: 15}}\nmap: {refine_normals: true}\n", "p.yaml");
+    EXPECT_EQ(p.map.refineNormalsK, 15);
+    EXPECT_EQ(
+        locus::parseOdometryParams("map: {refine_normals: false}\n", "p.yaml").map.refineNormalsK,
+        0);
+    const std::string e = errorOf("map: {type: ikd_tree, refine_normals: true}\n");
+    EXPECT_NE(e.find("p.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find("map.refine_normals"), std::string::npos) << e;
+    EXPECT_NE(e.find("double_buffered"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

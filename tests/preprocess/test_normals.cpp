@@ -299,3 +299,96 @@ TEST(NormalEstimator, TiltOfACollinearNeighbourhoodIsLargeAndOffClearsTheChannel
     EXPECT_TRUE(plane.tilt.empty());
     plane.checkConsistent();
 }
+
+TEST(NormalEstimator, RefineReplacesTheListedNormalsKeepingTheirSign)
+{
+    // A flat floor z = 0 whose points carry wrong normals (as if first seen far away): refine
+    // gives the listed points (every 2nd) the plane's exact normal with the sign each had (every
+    // 4th points down) and a small tilt; the others keep theirs. Threads do not change the result.
+    locus::PointCloud floor = planePatch({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 400, 4.0, 0.0, 31);
+    const Eigen::Vector3d tilted = Eigen::Vector3d(std::sin(10 * kDeg), 0, std::cos(10 * kDeg));
+    floor.nx.assign(floor.size(), float(tilted.x()));
+    floor.ny.assign(floor.size(), 0.0f);
+    floor.nz.assign(floor.size(), float(tilted.z()));
+    floor.tilt.assign(floor.size(), 0.5f);
+    for (std::size_t i = 2; i < floor.size(); i += 4) floor.nz[i] = -floor.nz[i];
+    std::vector<std::uint32_t> which;
+    for (std::uint32_t i = 0; i < floor.size(); i += 2) which.push_back(i);
+    locus::PointCloud threaded = floor;
+
+    locus::NormalEstimatorParams p;
+    p.tilt_variance = true;
+    locus::KdTree tree;
+    tree.build(&floor);
+    EXPECT_EQ(locus::NormalEstimator(p).refine(floor, tree, which), which.size());
+    for (std::size_t i = 0; i < floor.size(); i++)
+    {
+        if (i % 2 == 1)
+        {
+            EXPECT_EQ(floor.nx[i], float(tilted.x())) << i;
+            EXPECT_EQ(floor.nz[i], float(tilted.z())) << i;
+            EXPECT_EQ(floor.tilt[i], 0.5f) << i;
+            continue;
+        }
+        EXPECT_NEAR(floor.nx[i], 0.0f, 1e-6) << i;
+        EXPECT_NEAR(floor.ny[i], 0.0f, 1e-6) << i;
+        EXPECT_NEAR(floor.nz[i], i % 4 == 2 ? -1.0f : 1.0f, 1e-6) << i;
+        EXPECT_LT(floor.tilt[i], 1e-6f) << i;  // no spread along the normal: a sure plane
+    }
+
+    // A point whose own normal is better determined than the map's keeps it.
+    locus::PointCloud sure = floor;
+    sure.nx[0] = 0.1f;
+    sure.nz[0] = std::sqrt(1.0f - 0.01f);
+    sure.tilt[0] = 0.0f;
+    locus::KdTree sureTree;
+    sureTree.build(&sure);
+    EXPECT_EQ(locus::NormalEstimator(p).refine(sure, sureTree, {0, 1}), 1u);  // 1: tilt 0.5
+    EXPECT_NEAR(sure.nz[1], 1.0f, 1e-6);
+    EXPECT_EQ(sure.nx[0], 0.1f);
+    EXPECT_EQ(sure.tilt[0], 0.0f);
+
+    p.threads = 3;
+    locus::KdTree threadedTree;
+    threadedTree.build(&threaded);
+    locus::NormalEstimator(p).refine(threaded, threadedTree, which);
+    EXPECT_EQ(threaded.nx, floor.nx);
+    EXPECT_EQ(threaded.ny, floor.ny);
+    EXPECT_EQ(threaded.nz, floor.nz);
+    EXPECT_EQ(threaded.tilt, floor.tilt);
+}
+
+TEST(NormalEstimator, RefineKeepsDegenerateNeighbourhoodsAndRejectsBadInput)
+{
+    locus::PointCloud line;
+    for (int i = 0; i < 10; i++) line.push_back(float(0.1 * i), 0.0f, 0.0f);  // collinear
+    line.nx.assign(10, 0.0f);
+    line.ny.assign(10, 1.0f);
+    line.nz.assign(10, 0.0f);
+    line.tilt.assign(10, 0.25f);
+    locus::NormalEstimatorParams p;
+    p.tilt_variance = true;
+    locus::KdTree tree;
+    tree.build(&line);
+    EXPECT_EQ(locus::NormalEstimator(p).refine(line, tree, {0, 5, 9}), 0u);
+    for (int i = 0; i < 10; i++)
+    {
+        EXPECT_EQ(line.ny[i], 1.0f);
+        EXPECT_EQ(line.tilt[i], 0.25f);
+    }
+    try
+    {
+        locus::NormalEstimator(p).refine(line, tree, {10});
+        FAIL() << "an index past the cloud must be an error";
+    }
+    catch (const locus::Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("index 10"), std::string::npos) << e.what();
+    }
+    locus::PointCloud bare;
+    for (int i = 0; i < 10; i++) bare.push_back(float(i), float(i % 3), 0.0f);
+    locus::KdTree bareTree;
+    bareTree.build(&bare);
+    EXPECT_THROW(locus::NormalEstimator(p).refine(bare, bareTree, {0}), locus::Error);
+    EXPECT_THROW(locus::NormalEstimator(p).refine(line, bareTree, {0}), locus::Error);  // tree
+}

@@ -1,5 +1,7 @@
 #include <locus/common/Error.h>
+#include <locus/common/KdTree.h>
 #include <locus/maps/DoubleBufferedMap.h>
+#include <locus/preprocess/NormalEstimator.h>
 
 #include <algorithm>
 #include <chrono>
@@ -52,6 +54,35 @@ bool removed(const PointCloud& c, std::size_t i, const std::optional<Eigen::Alig
     return false;
 }
 
+/// LocalMapParams::refineNormalsK: the normals (and tilts) of the points just added and of their
+/// k nearest map points estimated again from the map's own neighbourhoods. A point first seen
+/// far away got its normal from a sparse scan neighbourhood that reaches across rings and onto
+/// other surfaces (on a tunnel floor 10-20 m ahead: 7 deg towards the sensor on average); the
+/// map holds many scans there, and the neighbourhood of a point inside the map surrounds it.
+void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fresh,
+                         const LocalMapParams& p)
+{
+    if (p.refineNormalsK <= 0 || fresh.empty() || out.size() < 3) return;
+    KdTree tree;
+    tree.build(&out);
+    const std::size_t k = std::size_t(p.refineNormalsK);
+    std::vector<std::uint32_t> which, idx(k);
+    std::vector<float> d2(k);
+    which.reserve(fresh.size() * 4);
+    for (const std::uint32_t f : fresh)
+    {
+        const float q[3] = {out.x[f], out.y[f], out.z[f]};
+        const std::size_t n = tree.knn(q, k, idx.data(), d2.data());
+        which.insert(which.end(), idx.begin(), idx.begin() + std::ptrdiff_t(n));
+    }
+    std::sort(which.begin(), which.end());
+    which.erase(std::unique(which.begin(), which.end()), which.end());
+    NormalEstimatorParams np;
+    np.k = p.refineNormalsK;
+    np.tilt_variance = out.hasTilt();
+    NormalEstimator(np).refine(out, tree, which);
+}
+
 /// The next snapshot's cloud: `base` without the removed points (crop to the windows seen, then the
 /// requested removals), plus `added` (already filtered by window and removals at request time).
 /// With de-duplication, `base` is sorted by voxel key with unique keys and so is the output.
@@ -73,7 +104,13 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
         reserveWithNormals(out, kept + na);
         for (std::size_t i = 0; i < nb; i++)
             if (keepBase[i]) appendPoint(out, base, i);
-        for (std::size_t i = 0; i < na; i++) appendPoint(out, added, i);
+        std::vector<std::uint32_t> fresh;
+        for (std::size_t i = 0; i < na; i++)
+        {
+            fresh.push_back(std::uint32_t(out.size()));
+            appendPoint(out, added, i);
+        }
+        refineNormalsAround(out, fresh, p);
         return out;
     }
     const double inv = 1.0 / p.voxelLeaf;
@@ -102,6 +139,8 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
     }
     ak.resize(m);
     reserveWithNormals(out, kept + m);
+    std::vector<std::uint32_t> fresh;
+    if (p.refineNormalsK > 0) fresh.reserve(m);
     std::size_t i = 0, j = 0;
     while (i < nb || j < m)
     {
@@ -113,8 +152,12 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
         if (j >= m || (i < nb && baseKey(i) < ak[j].first))
             appendPoint(out, base, i++);
         else
+        {
+            if (p.refineNormalsK > 0) fresh.push_back(std::uint32_t(out.size()));
             appendPoint(out, added, ak[j++].second);
+        }
     }
+    refineNormalsAround(out, fresh, p);
     return out;
 }
 

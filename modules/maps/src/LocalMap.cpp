@@ -7,6 +7,7 @@
 #include <locus/maps/VoxelHashMap.h>
 
 #include <cmath>
+#include <string>
 
 namespace locus
 {
@@ -21,8 +22,14 @@ std::unique_ptr<InspectableMap> makeInspectableMap(const LocalMapParams& p)
     if (p.type == DoubleBufferedMap::kTypeName)
     {
         if (p.kdLeafMaxSize < 1) throw Error("LocalMap: kdLeafMaxSize must be >= 1");
+        if (p.refineNormalsK != 0 && p.refineNormalsK < 3)
+            throw Error("LocalMap: refineNormalsK must be 0 (off) or >= 3, got " +
+                        std::to_string(p.refineNormalsK));
         return std::make_unique<MapAdapter<DoubleBufferedMap>>(p);
     }
+    if (p.refineNormalsK != 0)
+        throw Error("LocalMap: refineNormalsK is implemented by the " +
+                    std::string(DoubleBufferedMap::kTypeName) + " map only, not " + p.type);
     if (p.type == IncrementalKdTreeMap::kTypeName)
     {
         if (!(p.ikdDeleteRatio > 0 && p.ikdDeleteRatio < 1))

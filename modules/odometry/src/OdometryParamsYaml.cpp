@@ -4,6 +4,7 @@
 #include <locus/common/YamlParams.h>
 #include <locus/odometry/OdometryParams.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -207,6 +208,16 @@ void readMap(YamlSection s, LocalMapParams& m)
     m.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", m.ikdBalanceRatio, 0.5, 0.99);
     m.voxelSize = s.getDouble("voxel_size", m.voxelSize, 0.01, 100.0);
     m.voxelMaxPoints = s.getInt("voxel_max_points", m.voxelMaxPoints, 1, 65535);
+    // refine_normals: the neighbour count is preprocess.normals.k, set once both are read
+    // (loadOdometryParams); any value > 0 marks it on here.
+    if (s.getBool("refine_normals", m.refineNormalsK > 0))
+    {
+        if (m.type != "double_buffered")
+            throw Error(s.where("refine_normals") + ": implemented by type double_buffered only");
+        m.refineNormalsK = std::max(m.refineNormalsK, 1);
+    }
+    else
+        m.refineNormalsK = 0;
     s.finish();
 }
 
@@ -244,6 +255,7 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     readMap(top.section("map"), p.map);
     readRecovery(top.section("recovery"), p.recovery);
     top.finish();
+    if (p.map.refineNormalsK > 0) p.map.refineNormalsK = p.preprocess.normals.k;
     for (const auto& [stage, name] :
          {std::pair{&p.scanToScan, "scan_to_scan"}, std::pair{&p.scanToMap, "scan_to_map"}})
     {

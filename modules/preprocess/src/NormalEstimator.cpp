@@ -92,13 +92,44 @@ void NormalEstimator::compute(PointCloud& cloud, const Eigen::Vector3f& viewpoin
     compute(cloud, tree_, viewpoint);
 }
 
+bool NormalEstimator::estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i,
+                                 PointScratch& w, Eigen::Vector3d& nrm, float& tilt,
+                                 float& curvature) const
+{
+    // PCA of the neighbourhood (class comment); nrm unoriented, tilt and curvature when asked.
+    const std::size_t m = neighbours(cloud, tree, i, std::size_t(params_.k), params_.radius,
+                                     w.idx.data(), w.d2.data());
+    if (m < 3) return false;
+    const Eigen::Matrix3d cov = covarianceOf(cloud, w.idx.data(), m);
+    if (params_.planar)
+    {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
+        es2.computeDirect(cov.topLeftCorner<2, 2>());
+        const Eigen::Vector2d ev = es2.eigenvalues();  // ascending
+        if (!(ev(1) > 0)) return false;
+        const Eigen::Vector2d n2 = es2.eigenvectors().col(0).normalized();
+        nrm = Eigen::Vector3d(n2.x(), n2.y(), 0);
+        curvature = float(std::max(0.0, ev(0)) / (ev(0) + ev(1)));
+        tilt = float(std::min(double(kMaxTilt), tiltTowards(ev(1), std::max(0.0, ev(0)), m)));
+        return nrm.allFinite();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);
+    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+    if (!(ev(2) > 0 && ev(1) > kDegenerateRatio * ev(2))) return false;
+    nrm = es.eigenvectors().col(0).normalized();
+    curvature = float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
+    const double l3 = std::max(0.0, ev(0));
+    tilt = float(std::min(double(kMaxTilt), tiltTowards(ev(1), l3, m) + tiltTowards(ev(2), l3, m)));
+    return nrm.allFinite();
+}
+
 void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
                               const Eigen::Vector3f& viewpoint)
 {
     cloud.checkConsistent();
     requireTree(cloud, tree, "NormalEstimator");
     const std::size_t n = cloud.size();
-    const std::size_t k = std::size_t(params_.k);
     const bool withCurv = params_.compute_curvature;
     const bool withTilt = params_.tilt_variance;
     cloud.nx.resize(n);
@@ -117,73 +148,82 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
 
     // Fixed contiguous chunks; each point's result depends only on its own neighbourhood, so the
     // output is bit-identical for any thread count.
-    pool_->parallelFor(
-        n,
-        [&](std::size_t begin, std::size_t end)
-        {
-            std::vector<std::uint32_t> idxBuf(k);  // one small buffer per chunk
-            std::vector<float> distBuf(k);
-            std::uint32_t* idx = idxBuf.data();
-            float* d2 = distBuf.data();
-            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-            Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
-            for (std::size_t i = begin; i < end; i++)
-            {
-                const Eigen::Vector3d p = cloud.pointd(i);
-                const Eigen::Vector3d toView = vp - p;
-                Eigen::Vector3d nrm;
-                bool ok = false;
-                const std::size_t m = neighbours(cloud, tree, i, k, params_.radius, idx, d2);
-                if (m >= 3 && params_.planar)
-                {
-                    es2.computeDirect(covarianceOf(cloud, idx, m).topLeftCorner<2, 2>());
-                    const Eigen::Vector2d ev = es2.eigenvalues();  // ascending
-                    if (ev(1) > 0)
-                    {
-                        const Eigen::Vector2d n2 = es2.eigenvectors().col(0).normalized();
-                        nrm = Eigen::Vector3d(n2.x(), n2.y(), 0);
-                        if (nrm.dot(toView) < 0) nrm = -nrm;
-                        ok = nrm.allFinite();
-                        if (ok && withCurv)
-                            curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1)));
-                        if (ok && withTilt)
-                            cloud.tilt[i] = float(std::min(
-                                double(kMaxTilt), tiltTowards(ev(1), std::max(0.0, ev(0)), m)));
-                    }
-                }
-                else if (m >= 3)
-                {
-                    es.computeDirect(covarianceOf(cloud, idx, m));
-                    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-                    if (ev(2) > 0 && ev(1) > kDegenerateRatio * ev(2))
-                    {
-                        nrm = es.eigenvectors().col(0).normalized();
-                        if (nrm.dot(toView) < 0) nrm = -nrm;
-                        ok = nrm.allFinite();
-                        if (ok && withCurv)
-                            curvature_[i] = float(std::max(0.0, ev(0)) / (ev(0) + ev(1) + ev(2)));
-                        if (ok && withTilt)
-                        {
-                            const double l3 = std::max(0.0, ev(0));
-                            cloud.tilt[i] =
-                                float(std::min(double(kMaxTilt), tiltTowards(ev(1), l3, m) +
-                                                                     tiltTowards(ev(2), l3, m)));
-                        }
-                    }
-                }
-                if (!ok)
-                {
-                    const double len = toView.norm();
-                    nrm = len > 0 ? Eigen::Vector3d(toView / len) : Eigen::Vector3d::UnitZ();
-                    flags_[i] = 1;
-                    if (withCurv) curvature_[i] = 0.0f;
-                }
-                cloud.nx[i] = float(nrm.x());
-                cloud.ny[i] = float(nrm.y());
-                cloud.nz[i] = float(nrm.z());
-            }
-        });
+    pool_->parallelFor(n,
+                       [&](std::size_t begin, std::size_t end)
+                       {
+                           PointScratch w(std::size_t(params_.k));  // one small buffer per chunk
+                           for (std::size_t i = begin; i < end; i++)
+                           {
+                               const Eigen::Vector3d toView = vp - cloud.pointd(i);
+                               Eigen::Vector3d nrm;
+                               float tilt = kMaxTilt, curv = 0.0f;
+                               const bool ok = estimateAt(cloud, tree, i, w, nrm, tilt, curv);
+                               if (ok)
+                               {
+                                   if (nrm.dot(toView) < 0) nrm = -nrm;
+                                   if (withCurv) curvature_[i] = curv;
+                                   if (withTilt) cloud.tilt[i] = tilt;
+                               }
+                               else
+                               {
+                                   const double len = toView.norm();
+                                   nrm = len > 0 ? Eigen::Vector3d(toView / len)
+                                                 : Eigen::Vector3d::UnitZ();
+                                   flags_[i] = 1;
+                               }
+                               cloud.nx[i] = float(nrm.x());
+                               cloud.ny[i] = float(nrm.y());
+                               cloud.nz[i] = float(nrm.z());
+                           }
+                       });
     degenerateCount_ = std::size_t(std::count(flags_.begin(), flags_.end(), std::uint8_t(1)));
+}
+
+std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
+                                    const std::vector<std::uint32_t>& which)
+{
+    cloud.checkConsistent();
+    requireTree(cloud, tree, "NormalEstimator::refine");
+    if (!cloud.hasNormals() && !cloud.empty())
+        throw Error("NormalEstimator::refine: the cloud has no normals to refine");
+    const std::size_t n = cloud.size();
+    for (const std::uint32_t i : which)
+        if (i >= n)
+            throw Error("NormalEstimator::refine: index " + std::to_string(i) +
+                        " >= " + std::to_string(n) + " points");
+    const bool withTilt = params_.tilt_variance && cloud.hasTilt();
+    // Results first, written after every estimate (the neighbourhoods read positions only, but
+    // a chunk must not see another chunk's new normals: bit-identical for any thread count).
+    refined_.resize(which.size());
+    pool_->parallelFor(which.size(),
+                       [&](std::size_t begin, std::size_t end)
+                       {
+                           PointScratch w(std::size_t(params_.k));
+                           for (std::size_t j = begin; j < end; j++)
+                           {
+                               Refined& r = refined_[j];
+                               float curv = 0.0f;
+                               r.ok = estimateAt(cloud, tree, which[j], w, r.n, r.tilt, curv);
+                           }
+                       });
+    std::size_t changed = 0;
+    for (std::size_t j = 0; j < which.size(); j++)
+    {
+        const Refined& r = refined_[j];
+        if (!r.ok) continue;  // a degenerate neighbourhood keeps the normal it had
+        const std::uint32_t i = which[j];
+        // With tilts: the better determined of the two estimates (the smaller tilt variance).
+        if (withTilt && !(r.tilt < cloud.tilt[i])) continue;
+        // No single viewpoint in a map: the sign of the normal the point came with.
+        const Eigen::Vector3d old = cloud.normald(i);
+        const Eigen::Vector3d nrm = r.n.dot(old) < 0 ? Eigen::Vector3d(-r.n) : r.n;
+        cloud.nx[i] = float(nrm.x());
+        cloud.ny[i] = float(nrm.y());
+        cloud.nz[i] = float(nrm.z());
+        if (withTilt) cloud.tilt[i] = r.tilt;
+        changed++;
+    }
+    return changed;
 }
 
 void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,

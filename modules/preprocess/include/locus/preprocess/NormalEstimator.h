@@ -60,6 +60,18 @@ class NormalEstimator
     /// Same with a k-d tree the caller already built over `cloud`.
     void compute(PointCloud& cloud, const KdTree& tree, const Eigen::Vector3f& viewpoint);
 
+    /// Estimates again the normals (and tilts, when the cloud has them and tilt_variance is on) of
+    /// the points `which` of a cloud that already has normals, from `cloud`'s own neighbourhoods
+    /// (`tree` built over it): a local map's points, whose neighbourhoods grow denser than the
+    /// scan each came from. Each new normal keeps the sign of the point's old one (a map has no
+    /// single viewpoint); a point whose neighbourhood is degenerate keeps its normal and tilt, and
+    /// with tilts (tilt_variance on and a tilt channel) a point keeps them unless the new tilt
+    /// variance is smaller: of the two estimates, the better determined one.
+    /// Returns the number of points refined. Throws locus::Error on an index out of range or a
+    /// cloud without normals. Does not touch degenerateFlags() / curvature().
+    std::size_t refine(PointCloud& cloud, const KdTree& tree,
+                       const std::vector<std::uint32_t>& which);
+
     /// Number of flagged points (too few neighbours or degenerate neighbourhood) in the last call.
     std::size_t degenerateCount() const { return degenerateCount_; }
     /// Per-point flags of the last call (1 = flagged).
@@ -73,6 +85,24 @@ class NormalEstimator
     const NormalEstimatorParams& params() const { return params_; }
 
    private:
+    /// Per-chunk neighbour buffers.
+    struct PointScratch
+    {
+        explicit PointScratch(std::size_t k) : idx(k), d2(k) {}
+        std::vector<std::uint32_t> idx;
+        std::vector<float> d2;
+    };
+    /// PCA normal (unoriented), tilt variance and curvature of point i; false when it has fewer
+    /// than 3 neighbours or a degenerate neighbourhood.
+    bool estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i, PointScratch& w,
+                    Eigen::Vector3d& nrm, float& tilt, float& curvature) const;
+    struct Refined
+    {
+        Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+        float tilt = kMaxTilt;
+        bool ok = false;
+    };
+    std::vector<Refined> refined_;  // refine(): results before they are written
     NormalEstimatorParams params_;
     KdTree tree_;
     std::vector<std::uint8_t> flags_;
