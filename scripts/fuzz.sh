@@ -39,13 +39,20 @@ for t in "${TARGETS[@]}"; do
   # (tests/reliability/fuzz_regressions/rawlog/), so the rawlog target runs in fork mode and
   # only counts such inputs (and slow ones); crashes and sanitizer reports still fail.
   [ "$t" = fuzz_rawlog ] && extra=(-fork=1 -ignore_ooms=1 -ignore_timeouts=1 -ignore_crashes=0)
+  # The same limitation with an absurd length (a CImage of 0xabe3bf54bf8e07cc bytes through
+  # cv::Mat::create): above ASan's 1 TB maximum it aborts as allocation-size-too-big before
+  # libFuzzer's malloc limit can count it as out-of-memory. Without ASan, malloc returns null for
+  # such a size and OpenCV throws, which the reader reports as a bad file; allocator_may_return_null
+  # gives the fuzzer that behaviour (every other sanitizer report still fails).
+  asan=$ASAN_OPTIONS
+  [ "$t" = fuzz_rawlog ] && asan="$ASAN_OPTIONS:allocator_may_return_null=1"
   # A hard wall-clock bound (the time budget plus 2 min for the last inputs and the final
   # merge): a target stuck where libFuzzer's own limits cannot end it must not hold CI up. Fork
   # mode does not always obey -max_total_time (google/sanitizers#1127, open); a CI run timed out
   # at 5400 s inside fuzz_rawlog. `timeout` signals the whole process group, the fork
   # mode's child jobs included. Exit 124/137: the bound was hit, reported as such below.
   rc=0
-  timeout --kill-after=15 $((SECONDS_EACH + 120)) \
+  ASAN_OPTIONS=$asan timeout --kill-after=15 $((SECONDS_EACH + 120)) \
     "$BUILD_DIR/bin/$t" -max_total_time="$SECONDS_EACH" -timeout=30 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$arts/$t-" "${extra[@]}" \
     "$work" "$seeds" >"$log" 2>&1 || rc=$?
