@@ -107,7 +107,7 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
         std::vector<std::uint32_t> fresh;
         for (std::size_t i = 0; i < na; i++)
         {
-            fresh.push_back(std::uint32_t(out.size()));
+            if (p.refineNormalsK > 0) fresh.push_back(std::uint32_t(out.size()));
             appendPoint(out, added, i);
         }
         refineNormalsAround(out, fresh, p);

@@ -4,7 +4,6 @@
 #include <locus/common/YamlParams.h>
 #include <locus/odometry/OdometryParams.h>
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -194,7 +193,8 @@ void readKeyframes(YamlSection s, KeyframeParams& k)
     s.finish();
 }
 
-void readMap(YamlSection s, LocalMapParams& m)
+/// Returns map.refine_normals: its neighbour count is preprocess.normals.k, set by the caller.
+bool readMap(YamlSection s, LocalMapParams& m)
 {
     m.type = s.getEnum("type", m.type, {"double_buffered", "ikd_tree", "voxel_hash"});
     m.windowHalfSize = s.getDouble("window_half_size", m.windowHalfSize, 1.0, 1e5);
@@ -208,17 +208,11 @@ void readMap(YamlSection s, LocalMapParams& m)
     m.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", m.ikdBalanceRatio, 0.5, 0.99);
     m.voxelSize = s.getDouble("voxel_size", m.voxelSize, 0.01, 100.0);
     m.voxelMaxPoints = s.getInt("voxel_max_points", m.voxelMaxPoints, 1, 65535);
-    // refine_normals: the neighbour count is preprocess.normals.k, set once both are read
-    // (loadOdometryParams); any value > 0 marks it on here.
-    if (s.getBool("refine_normals", m.refineNormalsK > 0))
-    {
-        if (m.type != "double_buffered")
-            throw Error(s.where("refine_normals") + ": implemented by type double_buffered only");
-        m.refineNormalsK = std::max(m.refineNormalsK, 1);
-    }
-    else
-        m.refineNormalsK = 0;
+    const bool refine = s.getBool("refine_normals", m.refineNormalsK > 0);
+    if (refine && m.type != "double_buffered")
+        throw Error(s.where("refine_normals") + ": implemented by type double_buffered only");
     s.finish();
+    return refine;
 }
 
 void readRecovery(YamlSection s, RecoveryParams& r)
@@ -252,10 +246,10 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     readRegistration(top.section("scan_to_scan"), p.scanToScan);
     readRegistration(top.section("scan_to_map"), p.scanToMap);
     readKeyframes(top.section("keyframes"), p.keyframes);
-    readMap(top.section("map"), p.map);
+    const bool refineNormals = readMap(top.section("map"), p.map);
     readRecovery(top.section("recovery"), p.recovery);
     top.finish();
-    if (p.map.refineNormalsK > 0) p.map.refineNormalsK = p.preprocess.normals.k;
+    p.map.refineNormalsK = refineNormals ? p.preprocess.normals.k : 0;
     for (const auto& [stage, name] :
          {std::pair{&p.scanToScan, "scan_to_scan"}, std::pair{&p.scanToMap, "scan_to_map"}})
     {
