@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 TEST(PointCloud, TransformMovesPointsAndRotatesNormals)
 {
@@ -33,6 +35,39 @@ TEST(PointCloud, InconsistentChannelsAreReported)
     EXPECT_THROW(c.checkConsistent(), locus::Error);
     c.intensity.push_back(2.0f);
     EXPECT_NO_THROW(c.checkConsistent());
+}
+
+TEST(PointCloud, SupportRadiusTravelsWithTheNormalsAndNeedsThem)
+{
+    locus::PointCloud c;
+    c.push_back(1, 2, 3);
+    c.push_back(4, 5, 6);
+    c.support = {0.5f, 0.25f};
+    try
+    {
+        c.checkConsistent();
+        FAIL() << "a support channel without normals must be an error";
+    }
+    catch (const locus::Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("'support'"), std::string::npos) << e.what();
+    }
+    c.nx = {0, 0};
+    c.ny = {0, 0};
+    c.nz = {1, 1};
+    EXPECT_NO_THROW(c.checkConsistent());
+    c.support.push_back(1.0f);
+    EXPECT_THROW(c.checkConsistent(), locus::Error);  // 3 radii for 2 points
+    c.support.pop_back();
+
+    locus::PointCloud out;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    locus::transformCloud(c, R, Eigen::Vector3d(10, 0, 0), out);
+    EXPECT_EQ(out.support, c.support);  // a length: unchanged by a rigid motion
+    out.resize(1);
+    EXPECT_EQ(out.support, std::vector<float>{0.5f});
+    out.clear();
+    EXPECT_TRUE(out.support.empty());
 }
 
 #include <locus/common/KdTree.h>

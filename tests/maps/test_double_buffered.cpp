@@ -11,6 +11,19 @@ namespace locus::test
 {
 namespace
 {
+/// One point with a normal, far from the others: inserting it makes the map rebuild, which
+/// serves the normals refined after the previous rebuild.
+PointCloud farPoint()
+{
+    PointCloud c;
+    c.push_back(500.0f, 500.0f, 500.0f);
+    c.nx = {0.0f};
+    c.ny = {0.0f};
+    c.nz = {1.0f};
+    c.tilt = {1e-4f};
+    return c;
+}
+
 TEST(DoubleBufferedMap, DeduplicationKeepsTheFirstPointOfEachVoxel)
 {
     LocalMapParams p = exactParams("double_buffered");
@@ -83,12 +96,22 @@ TEST(DoubleBufferedMap, RefineNormalsReestimatesThemFromTheMapsOwnNeighbourhoods
         for (std::size_t i = 0; i < first.size(); i++)  // a line: nothing to refine yet
             EXPECT_EQ(first.nx[i], s10) << k;
         map.insert(floor);
+        PointCloud served;
+        map.exportPoints(served);  // the refine after this rebuild is served by the next one
+        for (std::size_t i = 0; i < served.size(); i++)
+        {
+            if (std::abs(served.y[i] - 0.05f) < 1e-6f)
+            {
+                EXPECT_EQ(served.nx[i], s10) << k << " " << i;
+            }
+        }
+        map.insert(farPoint());
         PointCloud out;
         map.exportPoints(out);
-        ASSERT_EQ(out.size(), ring.size() + floor.size());
+        ASSERT_EQ(out.size(), ring.size() + floor.size() + 1);
         ASSERT_TRUE(out.hasTilt());
         std::size_t ringPoints = 0;
-        for (std::size_t i = 0; i < out.size(); i++)
+        for (std::size_t i = 0; i + 1 < out.size(); i++)  // the far point is last (no voxels)
         {
             const bool onRing = std::abs(out.y[i] - 0.05f) < 1e-6f;
             ringPoints += onRing;
@@ -105,6 +128,78 @@ TEST(DoubleBufferedMap, RefineNormalsReestimatesThemFromTheMapsOwnNeighbourhoods
             if (onRing && k > 0)
             {
                 EXPECT_LT(out.tilt[i], 1e-6f);
+            }
+        }
+        EXPECT_EQ(ringPoints, ring.size());
+    }
+}
+
+TEST(DoubleBufferedMap, RefineNormalsWithRadiiReplacesOnlyWiderNeighbourhoods)
+{
+    // The ring of the test above, now with the radius of the neighbourhood each normal came from
+    // (PointCloud::support): 5 m (a sparse far view) is replaced by the floor's normal from the
+    // map's k = 20 neighbourhood (< 0.3 m); 0.05 m (denser data than the map holds) is kept. The
+    // radii travel into the map's snapshot; the floor's points, inserted without radii (+inf,
+    // unknown), all get the radius of the map neighbourhood that refined them (< 0.45 m).
+    const float s10 = float(std::sin(10 * M_PI / 180)), c10 = float(std::cos(10 * M_PI / 180));
+    for (const float radius : {5.0f, 0.05f})
+    {
+        PointCloud ring, floor;
+        for (int i = 0; i < 30; i++)
+        {
+            ring.push_back(0.1f * float(i) + 0.05f, 0.05f, 0.0f);
+            ring.nx.push_back(s10);
+            ring.ny.push_back(0.0f);
+            ring.nz.push_back(c10);
+            ring.tilt.push_back(1.0f);
+            ring.support.push_back(radius);
+        }
+        for (int i = 0; i < 40; i++)
+            for (int j = -5; j <= 5; j++)
+            {
+                if (j == 0) continue;
+                floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+                floor.nx.push_back(0.0f);
+                floor.ny.push_back(0.0f);
+                floor.nz.push_back(1.0f);
+                floor.tilt.push_back(1e-4f);
+            }
+        LocalMapParams p = exactParams("double_buffered");
+        p.refineNormalsK = 20;
+        DoubleBufferedMap map(p);
+        map.insert(ring);
+        map.sync();
+        PointCloud first;
+        map.exportPoints(first);
+        ASSERT_TRUE(first.hasSupport());
+        EXPECT_EQ(first.support, ring.support);  // a line: nothing refined yet
+        map.insert(floor);
+        map.sync();
+        map.insert(farPoint());  // serves the refine made after the floor's rebuild
+        PointCloud out;
+        map.exportPoints(out);
+        ASSERT_EQ(out.size(), ring.size() + floor.size() + 1);
+        ASSERT_TRUE(out.hasSupport());
+        EXPECT_TRUE(std::isinf(out.support.back()));  // the far point came without a radius
+        std::size_t ringPoints = 0;
+        for (std::size_t i = 0; i + 1 < out.size(); i++)
+        {
+            const bool onRing = std::abs(out.y[i] - 0.05f) < 1e-6f;
+            ringPoints += onRing;
+            if (!onRing)
+            {
+                EXPECT_LT(out.support[i], 0.45f) << i;  // 20 nearest on a 0.1 m grid's corner
+                continue;
+            }
+            if (radius > 1.0f)
+            {
+                EXPECT_NEAR(out.nz[i], 1.0f, 1e-6) << i;
+                EXPECT_LT(out.support[i], 0.3f) << i;
+            }
+            else
+            {
+                EXPECT_EQ(out.nx[i], s10) << i;
+                EXPECT_EQ(out.support[i], radius) << i;
             }
         }
         EXPECT_EQ(ringPoints, ring.size());

@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "locus_test_data.h"
@@ -356,6 +357,83 @@ TEST(NormalEstimator, RefineReplacesTheListedNormalsKeepingTheirSign)
     EXPECT_EQ(threaded.ny, floor.ny);
     EXPECT_EQ(threaded.nz, floor.nz);
     EXPECT_EQ(threaded.tilt, floor.tilt);
+}
+
+TEST(NormalEstimator, SupportIsTheDistanceToTheFarthestNeighbour)
+{
+    // A 0.1 m grid on z = 0: an interior point's 5 nearest (itself included) are itself and its
+    // 4 edge neighbours, at 0.1 m; a corner's are itself, 2 edge neighbours, the diagonal one and
+    // one of the two at 0.2 m. Two points far above, alone within the radius: flagged, +inf.
+    locus::PointCloud c;
+    for (int i = 0; i < 10; i++)
+        for (int j = 0; j < 10; j++) c.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+    c.push_back(0.0f, 0.0f, 10.0f);
+    c.push_back(0.0f, 0.0f, 10.1f);
+    locus::NormalEstimatorParams p;
+    p.k = 5;
+    p.support_radius = true;
+    locus::NormalEstimator ne(p);
+    ne.compute(c, Eigen::Vector3f(0.45f, 0.45f, 5.0f));
+    ASSERT_TRUE(c.hasSupport());
+    EXPECT_NEAR(c.support[5 * 10 + 5], 0.1f, 1e-6f);  // interior: 4 edge neighbours at 0.1 m
+    EXPECT_NEAR(c.support[0], 0.2f, 1e-6f);           // corner
+    p.k = 4;
+    p.radius = 1.0;  // the two points above are alone within 1 m: fewer than 3 neighbours
+    locus::NormalEstimator(p).compute(c, Eigen::Vector3f(0.45f, 0.45f, 5.0f));
+    EXPECT_TRUE(std::isinf(c.support[100]));
+    EXPECT_NEAR(c.support[11], 0.1f, 1e-6f);  // (0.1, 0.1): itself and 3 of its 4 at 0.1 m
+    p.support_radius = false;
+    locus::NormalEstimator(p).compute(c, Eigen::Vector3f(0.45f, 0.45f, 5.0f));
+    EXPECT_TRUE(c.support.empty());
+}
+
+TEST(NormalEstimator, RefineWithRadiiKeepsTheMoreLocalNormal)
+{
+    // A floor z = 0 sampled every 0.1 m, whose points carry a 10 deg tilted normal with a tilt
+    // variance of 0.1 from 1 m wide neighbourhoods. The grid's k = 5 neighbourhoods (0.1 m, an
+    // exact plane: tilt 0) replace them, but for a point whose old neighbourhood was smaller
+    // (0.05 m: more local) and one whose old tilt was already 0 (as well determined).
+    locus::PointCloud floor;
+    for (int i = 0; i < 20; i++)
+        for (int j = 0; j < 20; j++) floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+    const std::size_t n = floor.size();
+    floor.nx.assign(n, float(std::sin(10 * kDeg)));
+    floor.ny.assign(n, 0.0f);
+    floor.nz.assign(n, float(std::cos(10 * kDeg)));
+    floor.tilt.assign(n, 0.1f);
+    floor.support.assign(n, 1.0f);
+    const std::uint32_t local = 5 * 20 + 5, wide = 10 * 20 + 10, unknown = 12 * 20 + 7,
+                        sure = 15 * 20 + 3;
+    floor.support[local] = 0.05f;  // smaller than any k = 5 grid neighbourhood (0.1 m)
+    floor.support[unknown] = std::numeric_limits<float>::infinity();
+    floor.tilt[sure] = 0.0f;
+    locus::NormalEstimatorParams p;
+    p.k = 5;
+    p.tilt_variance = true;
+    p.support_radius = true;
+    locus::KdTree tree;
+    tree.build(&floor);
+    EXPECT_EQ(locus::NormalEstimator(p).refine(floor, tree, {local, wide, unknown, sure}), 2u);
+    EXPECT_EQ(floor.nz[local], float(std::cos(10 * kDeg)));
+    EXPECT_EQ(floor.support[local], 0.05f);
+    EXPECT_EQ(floor.tilt[local], 0.1f);
+    EXPECT_EQ(floor.nz[sure], float(std::cos(10 * kDeg)));
+    EXPECT_EQ(floor.support[sure], 1.0f);
+    for (const std::uint32_t i : {wide, unknown})
+    {
+        EXPECT_NEAR(floor.nx[i], 0.0f, 1e-6f) << i;
+        EXPECT_NEAR(floor.nz[i], 1.0f, 1e-6f) << i;
+        EXPECT_NEAR(floor.support[i], 0.1f, 1e-6f) << i;
+        EXPECT_LT(floor.tilt[i], 1e-6f) << i;
+    }
+    // The same cloud without radii falls back to the tilts: the new tilt (0, a sure plane) is
+    // smaller than 0.1, so the first three are replaced.
+    floor.support.clear();
+    floor.nx.assign(n, float(std::sin(10 * kDeg)));
+    floor.nz.assign(n, float(std::cos(10 * kDeg)));
+    floor.tilt.assign(n, 0.1f);
+    EXPECT_EQ(locus::NormalEstimator(p).refine(floor, tree, {local, wide, unknown}), 3u);
+    EXPECT_NEAR(floor.nz[local], 1.0f, 1e-6f);
 }
 
 TEST(NormalEstimator, RefineKeepsDegenerateNeighbourhoodsAndRejectsBadInput)

@@ -7,7 +7,7 @@ namespace locus
 {
 void PointCloud::clear()
 {
-    for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &tilt, &intensity, &time}) v->clear();
+    for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &tilt, &support, &intensity, &time}) v->clear();
 }
 
 void PointCloud::reserve(std::size_t n)
@@ -17,11 +17,13 @@ void PointCloud::reserve(std::size_t n)
 
 void PointCloud::resize(std::size_t n)
 {
-    const bool withN = hasNormals(), withV = hasTilt(), withI = hasIntensity(), withT = hasTime();
+    const bool withN = hasNormals(), withV = hasTilt(), withS = hasSupport(),
+               withI = hasIntensity(), withT = hasTime();
     for (auto* v : {&x, &y, &z}) v->resize(n);
     if (withN)
         for (auto* v : {&nx, &ny, &nz}) v->resize(n);
     if (withV) tilt.resize(n);
+    if (withS) support.resize(n);
     if (withI) intensity.resize(n);
     if (withT) time.resize(n);
 }
@@ -43,6 +45,9 @@ void PointCloud::checkConsistent() const
     check(tilt, "tilt", true);
     if (!tilt.empty() && nx.empty())
         throw Error("PointCloud: channel 'tilt' is filled but the cloud has no normals");
+    check(support, "support", true);
+    if (!support.empty() && nx.empty())
+        throw Error("PointCloud: channel 'support' is filled but the cloud has no normals");
     check(intensity, "intensity", true);
     check(time, "time", true);
 }
@@ -55,7 +60,8 @@ void transformCloud(const PointCloud& in, const Eigen::Matrix3d& R, const Eigen:
     const std::size_t n = in.size();
     if (&in != &out)
     {
-        out.tilt = in.tilt;  // an angle's variance: unchanged by a rigid motion
+        out.tilt = in.tilt;        // an angle's variance: unchanged by a rigid motion
+        out.support = in.support;  // a length: unchanged too
         out.intensity = in.intensity;
         out.time = in.time;
     }

@@ -25,6 +25,7 @@ void appendPoint(PointCloud& out, const PointCloud& in, std::size_t i)
     out.ny.push_back(in.ny[i]);
     out.nz.push_back(in.nz[i]);
     detail::appendTilt(out, in, i);
+    detail::appendSupport(out, in, i);
 }
 
 void reserveWithNormals(PointCloud& c, std::size_t n)
@@ -54,13 +55,22 @@ bool removed(const PointCloud& c, std::size_t i, const std::optional<Eigen::Alig
     return false;
 }
 
-/// LocalMapParams::refineNormalsK: the normals (and tilts) of the points just added and of their
-/// k nearest map points estimated again from the map's own neighbourhoods. A point first seen
-/// far away got its normal from a sparse scan neighbourhood that reaches across rings and onto
-/// other surfaces (on a tunnel floor 10-20 m ahead: 7 deg towards the sensor on average); the
-/// map holds many scans there, and the neighbourhood of a point inside the map surrounds it.
+/// Which points refineNormalsAround estimates again.
+enum class RefineSet
+{
+    Fresh,   ///< the points just added
+    Around,  ///< those and their k nearest map points
+};
+
+/// LocalMapParams::refineNormalsK: the normals (tilts, radii) of the points just added (and, with
+/// RefineSet::Around, of their k nearest map points) estimated again from the map's own
+/// neighbourhoods. A point first seen far away got its normal from a sparse scan neighbourhood
+/// that reaches across rings and onto other surfaces (on a tunnel floor 10-20 m ahead: 7 deg
+/// towards the sensor on average); the map holds many scans there, and the neighbourhood of a
+/// point inside the map surrounds it. With radii, only points whose normal came from a wider
+/// neighbourhood than the map's at the added point are estimated (refine() keeps the others).
 void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fresh,
-                         const LocalMapParams& p)
+                         const LocalMapParams& p, RefineSet set)
 {
     if (p.refineNormalsK <= 0 || fresh.empty() || out.size() < 3) return;
     KdTree tree;
@@ -69,27 +79,41 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     std::vector<std::uint32_t> which, idx(k);
     std::vector<float> d2(k);
     which.reserve(fresh.size() * 4);
+    const bool withSupport = out.hasSupport();
     for (const std::uint32_t f : fresh)
     {
         const float q[3] = {out.x[f], out.y[f], out.z[f]};
         const std::size_t n = tree.knn(q, k, idx.data(), d2.data());
-        which.insert(which.end(), idx.begin(), idx.begin() + std::ptrdiff_t(n));
+        if (n == 0) continue;
+        const float local = std::sqrt(d2[n - 1]);
+        const auto wider = [&](std::uint32_t i) { return !withSupport || out.support[i] > local; };
+        if (set == RefineSet::Fresh)
+        {
+            if (wider(f)) which.push_back(f);
+            continue;
+        }
+        for (std::size_t j = 0; j < n; j++)
+            if (wider(idx[j])) which.push_back(idx[j]);
     }
     std::sort(which.begin(), which.end());
     which.erase(std::unique(which.begin(), which.end()), which.end());
     NormalEstimatorParams np;
     np.k = p.refineNormalsK;
     np.tilt_variance = out.hasTilt();
+    np.support_radius = out.hasSupport();
     NormalEstimator(np).refine(out, tree, which);
 }
 
 /// The next snapshot's cloud: `base` without the removed points (crop to the windows seen, then the
 /// requested removals), plus `added` (already filtered by window and removals at request time).
 /// With de-duplication, `base` is sorted by voxel key with unique keys and so is the output.
+/// `fresh` gets the output indices of the added points when the map refines normals.
 PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
                       const std::optional<Eigen::AlignedBox3d>& keep,
-                      const std::vector<DoubleBufferedMap::Removal>& rem, const LocalMapParams& p)
+                      const std::vector<DoubleBufferedMap::Removal>& rem, const LocalMapParams& p,
+                      std::vector<std::uint32_t>& fresh)
 {
+    fresh.clear();
     PointCloud out;
     const std::size_t nb = base.size(), na = added.size();
     std::vector<char> keepBase(nb);
@@ -104,13 +128,11 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
         reserveWithNormals(out, kept + na);
         for (std::size_t i = 0; i < nb; i++)
             if (keepBase[i]) appendPoint(out, base, i);
-        std::vector<std::uint32_t> fresh;
         for (std::size_t i = 0; i < na; i++)
         {
             if (p.refineNormalsK > 0) fresh.push_back(std::uint32_t(out.size()));
             appendPoint(out, added, i);
         }
-        refineNormalsAround(out, fresh, p);
         return out;
     }
     const double inv = 1.0 / p.voxelLeaf;
@@ -139,7 +161,6 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
     }
     ak.resize(m);
     reserveWithNormals(out, kept + m);
-    std::vector<std::uint32_t> fresh;
     if (p.refineNormalsK > 0) fresh.reserve(m);
     std::size_t i = 0, j = 0;
     while (i < nb || j < m)
@@ -157,7 +178,6 @@ PointCloud buildCloud(const PointCloud& base, const PointCloud& added,
             appendPoint(out, added, ak[j++].second);
         }
     }
-    refineNormalsAround(out, fresh, p);
     return out;
 }
 
@@ -171,7 +191,8 @@ double threadCpuSeconds()
 std::size_t cloudBytes(const PointCloud& c)
 {
     std::size_t b = 0;
-    for (const auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz, &c.tilt, &c.intensity, &c.time})
+    for (const auto* v :
+         {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz, &c.tilt, &c.support, &c.intensity, &c.time})
         b += v->capacity() * sizeof(float);
     return b;
 }
@@ -180,7 +201,7 @@ void filterInPlace(PointCloud& c, const std::optional<Eigen::AlignedBox3d>& keep
                    const std::vector<DoubleBufferedMap::Removal>& rem)
 {
     std::size_t w = 0;
-    const bool withTilt = c.hasTilt();
+    const bool withTilt = c.hasTilt(), withSupport = c.hasSupport();
     for (std::size_t i = 0; i < c.size(); i++)
     {
         if (removed(c, i, keep, rem)) continue;
@@ -191,10 +212,12 @@ void filterInPlace(PointCloud& c, const std::optional<Eigen::AlignedBox3d>& keep
         c.ny[w] = c.ny[i];
         c.nz[w] = c.nz[i];
         if (withTilt) c.tilt[w] = c.tilt[i];
+        if (withSupport) c.support[w] = c.support[i];
         w++;
     }
     for (auto* v : {&c.x, &c.y, &c.z, &c.nx, &c.ny, &c.nz}) v->resize(w);
     if (withTilt) c.tilt.resize(w);
+    if (withSupport) c.support.resize(w);
 }
 }  // namespace
 
@@ -295,9 +318,16 @@ void DoubleBufferedMap::workerLoop()
         lk.unlock();
         const double cpu0 = threadCpuSeconds();
         const auto wall0 = std::chrono::steady_clock::now();
-        std::shared_ptr<const MapSnapshot> snap = std::make_shared<MapSnapshot>(
-            buildCloud(base->cloud(), inFlight_, jobKeep_, jobRemovals_, params_),
-            params_.kdLeafMaxSize);
+        // The base's refined normals, when the refine after the base's rebuild made them (the
+        // same points in the same order: only normals, tilts and radii differ).
+        const PointCloud& baseCloud = refinedFor_ == base ? refinedBase_ : base->cloud();
+        PointCloud next = buildCloud(baseCloud, inFlight_, jobKeep_, jobRemovals_, params_, fresh_);
+        // The added points' own normals now (the scans register against them next), the
+        // neighbourhoods around them after the snapshot is served (below).
+        refineNormalsAround(next, fresh_, params_, RefineSet::Fresh);
+        std::shared_ptr<const MapSnapshot> snap =
+            std::make_shared<MapSnapshot>(std::move(next), params_.kdLeafMaxSize);
+        std::shared_ptr<const MapSnapshot> built = snap;
         const double cpu = threadCpuSeconds() - cpu0;
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -308,6 +338,8 @@ void DoubleBufferedMap::workerLoop()
         jobRemovals_.clear();
         jobKeep_.reset();
         jobBase_.reset();
+        refinedFor_.reset();  // used (or superseded) by this rebuild
+        refinedBase_ = PointCloud();
         std::swap(ready_, snap);  // snap now holds a superseded, never-served snapshot (or null)
         rebuilds_++;
         // Replay what was inserted or removed meanwhile.
@@ -319,6 +351,27 @@ void DoubleBufferedMap::workerLoop()
         lk.lock();
         jobRunning_ = false;
         cv_.notify_all();
+        if (params_.refineNormalsK > 0 && !fresh_.empty())
+        {
+            // LocalMapParams::refineNormalsK, after the snapshot is served: the normals around
+            // its new points are estimated again on a copy, which the next rebuild starts from.
+            // Off the scans' path (they wait for rebuilds in deterministic mode: ~14 000 points
+            // per keyframe on a 500 m tunnel, ~30 ms), and deterministic: the worker does one
+            // thing at a time, and the copy depends only on this snapshot.
+            refining_ = true;
+            lk.unlock();
+            const double rcpu0 = threadCpuSeconds();
+            PointCloud refined = built->cloud();
+            refineNormalsAround(refined, fresh_, params_, RefineSet::Around);
+            const double rcpu = threadCpuSeconds() - rcpu0;
+            lk.lock();
+            refinedBase_ = std::move(refined);
+            refinedFor_ = std::move(built);
+            rebuildCpu_ += rcpu;
+            refining_ = false;
+            cv_.notify_all();
+        }
+        built.reset();
     }
 }
 
@@ -376,7 +429,7 @@ void DoubleBufferedMap::sync()
 {
     {
         std::unique_lock<std::mutex> lk(mtx_);
-        cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
+        cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_ && !refining_; });
     }
     snapshot();
 }
@@ -421,7 +474,7 @@ MapMemory DoubleBufferedMap::memory() const
         m.points += sm.points;
         m.index += sm.index;
     }
-    m.buffers = cloudBytes(pending_) + cloudBytes(inFlight_) +
+    m.buffers = cloudBytes(pending_) + cloudBytes(inFlight_) + cloudBytes(refinedBase_) +
                 (nextRemovals_.capacity() + jobRemovals_.capacity()) * sizeof(Removal);
     return m;
 }

@@ -3,6 +3,7 @@
 #include <locus/common/Error.h>
 #include <locus/common/PointCloud.h>
 
+#include <limits>
 #include <string>
 
 namespace locus::detail
@@ -29,5 +30,18 @@ inline void appendTilt(PointCloud& out, const PointCloud& in, std::size_t i)
     }
     else if (!out.tilt.empty())
         out.tilt.push_back(0.0f);
+}
+/// The same for the normal's support radius (PointCloud::support): +inf, unknown, for points of
+/// clouds without one.
+inline void appendSupport(PointCloud& out, const PointCloud& in, std::size_t i)
+{
+    constexpr float kUnknown = std::numeric_limits<float>::infinity();
+    if (in.hasSupport())
+    {
+        out.support.resize(out.x.size() - 1, kUnknown);
+        out.support.push_back(in.support[i]);
+    }
+    else if (!out.support.empty())
+        out.support.push_back(kUnknown);
 }
 }  // namespace locus::detail

@@ -113,7 +113,7 @@ MapMemory MapSnapshot::memory() const
 {
     MapMemory m;
     for (const auto* v : {&cloud_.x, &cloud_.y, &cloud_.z, &cloud_.nx, &cloud_.ny, &cloud_.nz,
-                          &cloud_.tilt, &cloud_.intensity, &cloud_.time})
+                          &cloud_.tilt, &cloud_.support, &cloud_.intensity, &cloud_.time})
         m.points += v->capacity() * sizeof(float);
     m.index = indexBytes_;
     return m;

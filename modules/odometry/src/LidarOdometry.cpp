@@ -21,6 +21,8 @@ ScanAssemblerParams assemblerParams(const OdometryParams& p)
 {
     ScanAssemblerParams a;
     a.preprocess = p.preprocess;
+    // The map's normal refinement compares the radii of the scan's and the map's neighbourhoods.
+    if (p.map.refineNormalsK > 0) a.preprocess.normals.support_radius = true;
     a.bodyFilter = p.bodyFilter;
     a.lidars = p.lidars;
     a.deskew = p.deskew;

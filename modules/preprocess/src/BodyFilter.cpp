@@ -15,8 +15,8 @@ std::size_t BodyFilter::filter(PointCloud& c) const
 {
     if (!p_.enabled) return 0;
     const float cy = float(std::cos(p_.yaw)), sy = float(std::sin(p_.yaw));
-    const bool withN = c.hasNormals(), withV = c.hasTilt(), withI = c.hasIntensity(),
-               withT = c.hasTime();
+    const bool withN = c.hasNormals(), withV = c.hasTilt(), withS = c.hasSupport(),
+               withI = c.hasIntensity(), withT = c.hasTime();
     std::size_t w = 0;
     const std::size_t n = c.size();
     for (std::size_t i = 0; i < n; i++)
@@ -37,6 +37,7 @@ std::size_t BodyFilter::filter(PointCloud& c) const
             c.ny[w] = c.ny[i];
             c.nz[w] = c.nz[i];
             if (withV) c.tilt[w] = c.tilt[i];
+            if (withS) c.support[w] = c.support[i];
         }
         if (withI) c.intensity[w] = c.intensity[i];
         if (withT) c.time[w] = c.time[i];

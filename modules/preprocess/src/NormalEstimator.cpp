@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -94,12 +95,13 @@ void NormalEstimator::compute(PointCloud& cloud, const Eigen::Vector3f& viewpoin
 
 bool NormalEstimator::estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i,
                                  PointScratch& w, Eigen::Vector3d& nrm, float& tilt,
-                                 float& curvature) const
+                                 float& curvature, float& support) const
 {
     // PCA of the neighbourhood (class comment); nrm unoriented, tilt and curvature when asked.
     const std::size_t m = neighbours(cloud, tree, i, std::size_t(params_.k), params_.radius,
                                      w.idx.data(), w.d2.data());
     if (m < 3) return false;
+    support = std::sqrt(w.d2[m - 1]);  // knn results are sorted by distance
     const Eigen::Matrix3d cov = covarianceOf(cloud, w.idx.data(), m);
     if (params_.planar)
     {
@@ -132,6 +134,7 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
     const std::size_t n = cloud.size();
     const bool withCurv = params_.compute_curvature;
     const bool withTilt = params_.tilt_variance;
+    const bool withSupport = params_.support_radius;
     cloud.nx.resize(n);
     cloud.ny.resize(n);
     cloud.nz.resize(n);
@@ -140,6 +143,10 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
         cloud.tilt.assign(n, kMaxTilt);
     else
         cloud.tilt.clear();
+    if (withSupport)
+        cloud.support.assign(n, std::numeric_limits<float>::infinity());
+    else
+        cloud.support.clear();
     if (withCurv)
         curvature_.assign(n, 0.0f);
     else
@@ -148,34 +155,35 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
 
     // Fixed contiguous chunks; each point's result depends only on its own neighbourhood, so the
     // output is bit-identical for any thread count.
-    pool_->parallelFor(n,
-                       [&](std::size_t begin, std::size_t end)
-                       {
-                           PointScratch w(std::size_t(params_.k));  // one small buffer per chunk
-                           for (std::size_t i = begin; i < end; i++)
-                           {
-                               const Eigen::Vector3d toView = vp - cloud.pointd(i);
-                               Eigen::Vector3d nrm;
-                               float tilt = kMaxTilt, curv = 0.0f;
-                               const bool ok = estimateAt(cloud, tree, i, w, nrm, tilt, curv);
-                               if (ok)
-                               {
-                                   if (nrm.dot(toView) < 0) nrm = -nrm;
-                                   if (withCurv) curvature_[i] = curv;
-                                   if (withTilt) cloud.tilt[i] = tilt;
-                               }
-                               else
-                               {
-                                   const double len = toView.norm();
-                                   nrm = len > 0 ? Eigen::Vector3d(toView / len)
-                                                 : Eigen::Vector3d::UnitZ();
-                                   flags_[i] = 1;
-                               }
-                               cloud.nx[i] = float(nrm.x());
-                               cloud.ny[i] = float(nrm.y());
-                               cloud.nz[i] = float(nrm.z());
-                           }
-                       });
+    pool_->parallelFor(
+        n,
+        [&](std::size_t begin, std::size_t end)
+        {
+            PointScratch w(std::size_t(params_.k));  // one small buffer per chunk
+            for (std::size_t i = begin; i < end; i++)
+            {
+                const Eigen::Vector3d toView = vp - cloud.pointd(i);
+                Eigen::Vector3d nrm;
+                float tilt = kMaxTilt, curv = 0.0f, support = 0.0f;
+                const bool ok = estimateAt(cloud, tree, i, w, nrm, tilt, curv, support);
+                if (ok)
+                {
+                    if (nrm.dot(toView) < 0) nrm = -nrm;
+                    if (withCurv) curvature_[i] = curv;
+                    if (withTilt) cloud.tilt[i] = tilt;
+                    if (withSupport) cloud.support[i] = support;
+                }
+                else
+                {
+                    const double len = toView.norm();
+                    nrm = len > 0 ? Eigen::Vector3d(toView / len) : Eigen::Vector3d::UnitZ();
+                    flags_[i] = 1;
+                }
+                cloud.nx[i] = float(nrm.x());
+                cloud.ny[i] = float(nrm.y());
+                cloud.nz[i] = float(nrm.z());
+            }
+        });
     degenerateCount_ = std::size_t(std::count(flags_.begin(), flags_.end(), std::uint8_t(1)));
 }
 
@@ -192,6 +200,7 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
             throw Error("NormalEstimator::refine: index " + std::to_string(i) +
                         " >= " + std::to_string(n) + " points");
     const bool withTilt = params_.tilt_variance && cloud.hasTilt();
+    const bool withSupport = params_.support_radius && cloud.hasSupport();
     // Results first, written after every estimate (the neighbourhoods read positions only, but
     // a chunk must not see another chunk's new normals: bit-identical for any thread count).
     refined_.resize(which.size());
@@ -203,7 +212,8 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
                            {
                                Refined& r = refined_[j];
                                float curv = 0.0f;
-                               r.ok = estimateAt(cloud, tree, which[j], w, r.n, r.tilt, curv);
+                               r.ok = estimateAt(cloud, tree, which[j], w, r.n, r.tilt, curv,
+                                                 r.support);
                            }
                        });
     std::size_t changed = 0;
@@ -212,7 +222,9 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
         const Refined& r = refined_[j];
         if (!r.ok) continue;  // a degenerate neighbourhood keeps the normal it had
         const std::uint32_t i = which[j];
-        // With tilts: the better determined of the two estimates (the smaller tilt variance).
+        // The new estimate only when it is better determined (smaller tilt variance) and, when
+        // the radii are known, also more local: see the header.
+        if (withSupport && !(r.support < cloud.support[i])) continue;
         if (withTilt && !(r.tilt < cloud.tilt[i])) continue;
         // No single viewpoint in a map: the sign of the normal the point came with.
         const Eigen::Vector3d old = cloud.normald(i);
@@ -221,6 +233,7 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
         cloud.ny[i] = float(nrm.y());
         cloud.nz[i] = float(nrm.z());
         if (withTilt) cloud.tilt[i] = r.tilt;
+        if (withSupport) cloud.support[i] = r.support;
         changed++;
     }
     return changed;

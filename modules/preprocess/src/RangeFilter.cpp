@@ -24,7 +24,7 @@ std::size_t RangeFilter::filter(PointCloud& cloud)
     const double min2 = params_.min_range * params_.min_range;
     const double max2 = params_.max_range * params_.max_range;
     const bool withI = cloud.hasIntensity(), withT = cloud.hasTime(), withN = cloud.hasNormals(),
-               withV = cloud.hasTilt();
+               withV = cloud.hasTilt(), withS = cloud.hasSupport();
     const std::size_t n = cloud.size();
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n; i++)
@@ -60,6 +60,7 @@ std::size_t RangeFilter::filter(PointCloud& cloud)
                 cloud.ny[kept] = cloud.ny[i];
                 cloud.nz[kept] = cloud.nz[i];
                 if (withV) cloud.tilt[kept] = cloud.tilt[i];
+                if (withS) cloud.support[kept] = cloud.support[i];
             }
         }
         kept++;

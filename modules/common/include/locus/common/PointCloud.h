@@ -16,6 +16,10 @@ struct PointCloud
     /// noise of its own neighbourhood (NormalEstimatorParams::tilt_variance); travels with the
     /// normal into the maps. Empty: the normals are taken as exact.
     std::vector<float> tilt;
+    /// Radius [m] of the neighbourhood each normal was fitted to (distance to its farthest
+    /// neighbour; NormalEstimatorParams::support_radius), +inf for a normal that is not a fit;
+    /// travels with the normal into the maps. Empty: unknown.
+    std::vector<float> support;
     std::vector<float> intensity;
     std::vector<float> time;
 
@@ -23,6 +27,7 @@ struct PointCloud
     bool empty() const { return x.empty(); }
     bool hasNormals() const { return !nx.empty() && nx.size() == x.size(); }
     bool hasTilt() const { return !tilt.empty() && tilt.size() == x.size(); }
+    bool hasSupport() const { return !support.empty() && support.size() == x.size(); }
     bool hasIntensity() const { return !intensity.empty() && intensity.size() == x.size(); }
     bool hasTime() const { return !time.empty() && time.size() == x.size(); }
 

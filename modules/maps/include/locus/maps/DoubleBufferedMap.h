@@ -30,6 +30,9 @@ namespace locus
 /// snapshot pointer (writers hold it for at most one scan copy), and serve the last finished
 /// snapshot, so inserts and removals become visible one rebuild later. In deterministic mode they
 /// wait for the rebuild started before them. Superseded snapshots are freed outside the mutex.
+/// The normal refinement (params.refineNormalsK) is not waited for: it runs on the worker after
+/// each rebuild and before the next one, so its result does not depend on timing either; sync()
+/// waits for it too.
 class DoubleBufferedMap
 {
    public:
@@ -97,6 +100,12 @@ class DoubleBufferedMap
     SlidingWindow window_;
     std::size_t rebuilds_ = 0;
     double rebuildCpu_ = 0, lastRebuildWall_ = 0;
+    // params.refineNormalsK: the worker's list of the last rebuild's new points, and the copy of
+    // the snapshot refinedFor_ with the normals refined around them (the next rebuild's base).
+    std::vector<std::uint32_t> fresh_;
+    bool refining_ = false;
+    PointCloud refinedBase_;
+    std::shared_ptr<const MapSnapshot> refinedFor_;
 };
 
 }  // namespace locus

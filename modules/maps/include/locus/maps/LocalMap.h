@@ -45,11 +45,13 @@ struct LocalMapParams
     double voxelSize = 1.0;
     /// voxel_hash: maximum points per voxel (KISS-ICP: 20), in [1, 65535].
     int voxelMaxPoints = 20;
-    /// double_buffered: > 0 re-estimates, at every rebuild that adds points, the normals and tilts
-    /// of the added points and of their k nearest map points from the map's own k nearest
-    /// neighbours (PCA as in the scans, NormalEstimator::refine: the estimate with the smaller
-    /// tilt variance is kept). 0: each point keeps the normal of the scan it came from (LOCUS 2.0:
-    /// normals computed once).
+    /// double_buffered: > 0 re-estimates, after every rebuild that adds points, the normals (tilts,
+    /// radii) of the added points and of their k nearest map points whose normal came from a
+    /// wider neighbourhood, from the map's own k nearest neighbours (PCA as in the scans,
+    /// NormalEstimator::refine: a new estimate only where it is better determined and more
+    /// local). It runs on the worker after the snapshot is served, and the refined normals are
+    /// served from the next rebuild on. 0: each point keeps the normal of the scan it came from
+    /// (LOCUS 2.0: normals computed once).
     int refineNormalsK = 0;
 };
 

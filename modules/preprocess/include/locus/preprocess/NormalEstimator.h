@@ -29,6 +29,9 @@ struct NormalEstimatorParams
     /// Also fill PointCloud::tilt: each normal's angular variance from its neighbourhood's own
     /// noise (first-order PCA perturbation, see the class comment). Off: the channel is cleared.
     bool tilt_variance = false;
+    /// Also fill PointCloud::support: the radius of each normal's neighbourhood (+inf for a
+    /// flagged point), which refine() compares. Off: the channel is cleared.
+    bool support_radius = false;
 };
 
 /// LOCUS 2.0, step 5: one unit normal per point from PCA of its k nearest neighbours, computed once
@@ -64,9 +67,15 @@ class NormalEstimator
     /// the points `which` of a cloud that already has normals, from `cloud`'s own neighbourhoods
     /// (`tree` built over it): a local map's points, whose neighbourhoods grow denser than the
     /// scan each came from. Each new normal keeps the sign of the point's old one (a map has no
-    /// single viewpoint); a point whose neighbourhood is degenerate keeps its normal and tilt, and
-    /// with tilts (tilt_variance on and a tilt channel) a point keeps them unless the new tilt
-    /// variance is smaller: of the two estimates, the better determined one.
+    /// single viewpoint); a point whose neighbourhood is degenerate keeps its normal and tilt.
+    /// The new estimate replaces the old one only where it is better in every respect known:
+    /// - with tilts (tilt_variance on and a tilt channel): its tilt variance is smaller (better
+    ///   determined: e.g. not a neighbourhood along one or two lidar rings);
+    /// - with radii (support_radius on and a support channel): its neighbourhood is strictly
+    ///   smaller, i.e. the cloud has grown denser there than the data the normal came from. A
+    ///   wider neighbourhood has a smaller noise-only tilt but reaches further over curved or
+    ///   other surfaces, a bias the tilt does not model (a map de-duplicated more coarsely than
+    ///   the scan was filtered: the better-determined rule alone swaps in such normals).
     /// Returns the number of points refined. Throws locus::Error on an index out of range or a
     /// cloud without normals. Does not touch degenerateFlags() / curvature().
     std::size_t refine(PointCloud& cloud, const KdTree& tree,
@@ -95,11 +104,12 @@ class NormalEstimator
     /// PCA normal (unoriented), tilt variance and curvature of point i; false when it has fewer
     /// than 3 neighbours or a degenerate neighbourhood.
     bool estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i, PointScratch& w,
-                    Eigen::Vector3d& nrm, float& tilt, float& curvature) const;
+                    Eigen::Vector3d& nrm, float& tilt, float& curvature, float& support) const;
     struct Refined
     {
         Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
         float tilt = kMaxTilt;
+        float support = 0.0f;
         bool ok = false;
     };
     std::vector<Refined> refined_;  // refine(): results before they are written
