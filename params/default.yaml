@@ -63,9 +63,10 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   # odometry_scale_window: > 0 (m of odometry travel): the odometry prediction is scaled by
   # k = registered / odometry travel over that window (wheel slip, wrong wheel radius); steps in
   # featureless stretches echo the prediction and leave k unchanged. 0 = the odometry as reported.
-  # Off: better at 80 m, worse at 500 m (wheel tunnels 0.46-0.82 -> 0.87-1.66 %: the lidar's own
-  # along-axis drag biases k; issue-14 note, session 10).
-  odometry_scale_window: 0.0
+  # 20 with map.refine_normals (500 m protocol, issue-14 note, session 14): wheel tunnels
+  # 0.52-0.96 -> 0.25-0.77 % APE max. Without it (session 10) it was worse at 500 m: the lidar's
+  # own along-axis drag, which refine_normals removes, biased k.
+  odometry_scale_window: 20.0
   # tracking_velocity: true makes the constant-velocity memory an alpha-beta filter whose gains
   # come from the posterior vs prior covariance (lidar share alpha, beta = alpha^2/(2-alpha)):
   # weakly observed directions stop integrating per-scan pulls. false: the last registered step.
@@ -161,12 +162,17 @@ map:                    # paper step 10 (sliding window)
   kd_leaf_max_size: 10  # double_buffered
   ikd_delete_ratio: 0.5 # ikd_tree (alpha_del)
   ikd_balance_ratio: 0.6  # ikd_tree (alpha_bal)
-  # refine_normals (double_buffered): at each rebuild the normals of the added points and of their
-  # preprocess.normals.k nearest map points are estimated again from the map's own neighbourhoods
-  # (the better determined estimate kept: smaller tilt variance). Off: on the 500 m protocol
-  # (issue-14 note, session 13) pure-lidar tunnel s1 2.94 -> 0.64 % APE max, but static XT32M
-  # 2.7 -> 5.2 mm and the udacity data1 loop 0.099 -> 0.115 %.
-  refine_normals: false
+  # refine_normals (double_buffered): the normals of the added points, and after the snapshot is
+  # served those of their preprocess.normals.k nearest map points, are estimated again from the
+  # map's own neighbourhoods; a new estimate is kept only where it is better determined (smaller
+  # tilt variance) and more local (smaller neighbourhood radius) than the scan's. A point first
+  # seen far away has a normal tilted towards the sensor, which pulls every pose back towards the
+  # last keyframe. On (500 m protocol, issue-14 note, session 14): pure-lidar tunnels
+  # 1.06-3.37 -> 0.45-0.76 % APE max, caves 0.02-0.18 %, static and BALM unchanged; but urban s1
+  # 0.24 -> 0.29 % and the udacity data2 loop 0.038 -> 0.061 % (N_desired 2900-3200: mean
+  # 0.041 -> 0.055 %, the row's own spread 0.024-0.058 %). double_buffered only: set it false
+  # with another map.type (an error otherwise).
+  refine_normals: true
   voxel_size: 1.0       # voxel_hash
   voxel_max_points: 20  # voxel_hash
 

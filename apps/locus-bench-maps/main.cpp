@@ -687,6 +687,8 @@ void runOdometry(const std::string& hallDir, const std::string& paramsPath)
             {
                 locus::OdometryParams prm = locus::loadOdometryParams(paramsPath);
                 prm.map.type = type;
+                // map.refine_normals is a double_buffered option: the others run without it.
+                if (prm.map.type != "double_buffered") prm.map.refineNormalsK = 0;
                 locus::LidarOdometry odom(prm);
                 double se = 0, mx = 0, last = 0, ms = 0;
                 std::size_t posed = 0;
