@@ -69,12 +69,14 @@ enum class RefineSet
 /// towards the sensor on average); the map holds many scans there, and the neighbourhood of a
 /// point inside the map surrounds it. With radii, only points whose normal came from a wider
 /// neighbourhood than the map's at the added point are estimated (refine() keeps the others).
+/// `search`: an index over `out` (a snapshot's own tree); null: a k-d tree is built here.
 void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fresh,
-                         const LocalMapParams& p, RefineSet set)
+                         const LocalMapParams& p, RefineSet set,
+                         const NeighbourSearch* search = nullptr)
 {
     if (p.refineNormalsK <= 0 || fresh.empty() || out.size() < 3) return;
-    KdTree tree;
-    tree.build(&out);
+    KdTree own;
+    if (!search) own.build(&out);
     const std::size_t k = std::size_t(p.refineNormalsK);
     std::vector<std::uint32_t> which, idx(k);
     std::vector<float> d2(k);
@@ -83,7 +85,8 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     for (const std::uint32_t f : fresh)
     {
         const float q[3] = {out.x[f], out.y[f], out.z[f]};
-        const std::size_t n = tree.knn(q, k, idx.data(), d2.data());
+        const std::size_t n = search ? search->knn(q, k, idx.data(), d2.data())
+                                     : own.knn(q, k, idx.data(), d2.data());
         if (n == 0) continue;
         const float local = std::sqrt(d2[n - 1]);
         const auto wider = [&](std::uint32_t i) { return !withSupport || out.support[i] > local; };
@@ -101,7 +104,11 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     np.k = p.refineNormalsK;
     np.tilt_variance = out.hasTilt();
     np.support_radius = out.hasSupport();
-    NormalEstimator(np).refine(out, tree, which);
+    NormalEstimator est(np);
+    if (search)
+        est.refine(out, *search, which);
+    else
+        est.refine(out, own, which);
 }
 
 /// The next snapshot's cloud: `base` without the removed points (crop to the windows seen, then the
@@ -321,12 +328,15 @@ void DoubleBufferedMap::workerLoop()
         // The base's refined normals, when the refine after the base's rebuild made them (the
         // same points in the same order: only normals, tilts and radii differ).
         const PointCloud& baseCloud = refinedFor_ == base ? refinedBase_ : base->cloud();
-        PointCloud next = buildCloud(baseCloud, inFlight_, jobKeep_, jobRemovals_, params_, fresh_);
-        // The added points' own normals now (the scans register against them next), the
-        // neighbourhoods around them after the snapshot is served (below).
-        refineNormalsAround(next, fresh_, params_, RefineSet::Fresh);
-        std::shared_ptr<const MapSnapshot> snap =
-            std::make_shared<MapSnapshot>(std::move(next), params_.kdLeafMaxSize);
+        // With refineNormalsK, the added points' own normals are refined before the snapshot is
+        // served (the scans register against them next), on the snapshot's own tree; the
+        // neighbourhoods around them after it is served (below).
+        const MapSnapshot::Finish refineAdded = [this](PointCloud& c, const MapSnapshot& s)
+        { refineNormalsAround(c, fresh_, params_, RefineSet::Fresh, &s); };
+        std::shared_ptr<const MapSnapshot> snap = std::make_shared<MapSnapshot>(
+            buildCloud(baseCloud, inFlight_, jobKeep_, jobRemovals_, params_, fresh_),
+            params_.kdLeafMaxSize,
+            params_.refineNormalsK > 0 ? refineAdded : MapSnapshot::Finish());
         std::shared_ptr<const MapSnapshot> built = snap;
         const double cpu = threadCpuSeconds() - cpu0;
         const double wall =

@@ -51,7 +51,8 @@ class RadiusCollector
 };
 }  // namespace
 
-MapSnapshot::MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize) : cloud_(std::move(cloud))
+MapSnapshot::MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize, const Finish& finish)
+    : cloud_(std::move(cloud))
 {
     adaptor_.cloud = &cloud_;
     // The constructor builds the tree.
@@ -60,6 +61,16 @@ MapSnapshot::MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize) : cloud_(s
         nanoflann::KDTreeSingleIndexAdaptorParams(std::max<std::size_t>(1, leafMaxSize)));
     // nanoflann's own count: node pool (used + wasted block space) plus its index array.
     indexBytes_ = index_->usedMemory(*index_) + sizeof(Index);
+    if (finish) finish(cloud_, *this);
+}
+
+std::size_t MapSnapshot::knn(const float* q, std::size_t k, std::uint32_t* idx, float* d2) const
+{
+    if (cloud_.empty() || k == 0) return 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
+    rs.init(idx, d2);
+    index_->findNeighbors(rs, q, nanoflann::SearchParams());
+    return rs.size();
 }
 
 MapSnapshot::~MapSnapshot() = default;

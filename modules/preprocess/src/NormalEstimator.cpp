@@ -44,7 +44,8 @@ Eigen::Matrix3d covarianceOf(const PointCloud& c, const std::uint32_t* idx, std:
 }
 
 /// k nearest neighbours of point i, restricted to `radius` when > 0. Returns the count.
-std::size_t neighbours(const PointCloud& c, const KdTree& tree, std::size_t i, std::size_t k,
+template <class Search>
+std::size_t neighbours(const PointCloud& c, const Search& tree, std::size_t i, std::size_t k,
                        double radius, std::uint32_t* idx, float* d2)
 {
     const float q[3] = {c.x[i], c.y[i], c.z[i]};
@@ -65,6 +66,27 @@ void requireTree(const PointCloud& cloud, const KdTree& tree, const char* who)
     if (!cloud.empty() && (tree.cloud() != &cloud || !tree.valid()))
         throw Error(std::string(who) + ": the k-d tree is not built over this cloud");
 }
+
+void requireTree(const PointCloud& cloud, const NeighbourSearch& search, const char* who)
+{
+    if (!cloud.empty() && search.searchedCloud() != &cloud)
+        throw Error(std::string(who) + ": the k-d tree is not built over this cloud");
+}
+
+/// A KdTree as a NeighbourSearch.
+class KdTreeSearch final : public NeighbourSearch
+{
+   public:
+    explicit KdTreeSearch(const KdTree& t) : t_(t) {}
+    const PointCloud* searchedCloud() const override { return t_.cloud(); }
+    std::size_t knn(const float* q, std::size_t k, std::uint32_t* idx, float* d2) const override
+    {
+        return t_.knn(q, k, idx, d2);
+    }
+
+   private:
+    const KdTree& t_;
+};
 }  // namespace
 
 NormalEstimator::~NormalEstimator() = default;
@@ -93,7 +115,8 @@ void NormalEstimator::compute(PointCloud& cloud, const Eigen::Vector3f& viewpoin
     compute(cloud, tree_, viewpoint);
 }
 
-bool NormalEstimator::estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i,
+template <class Search>
+bool NormalEstimator::estimateAt(const PointCloud& cloud, const Search& tree, std::size_t i,
                                  PointScratch& w, Eigen::Vector3d& nrm, float& tilt,
                                  float& curvature, float& support) const
 {
@@ -188,6 +211,13 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
 }
 
 std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
+                                    const std::vector<std::uint32_t>& which)
+{
+    requireTree(cloud, tree, "NormalEstimator::refine");
+    return refine(cloud, KdTreeSearch(tree), which);
+}
+
+std::size_t NormalEstimator::refine(PointCloud& cloud, const NeighbourSearch& tree,
                                     const std::vector<std::uint32_t>& which)
 {
     cloud.checkConsistent();

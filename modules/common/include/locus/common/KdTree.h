@@ -48,6 +48,20 @@ class NearestWithinResultSet
     bool found_ = false;
 };
 
+/// k-nearest-neighbour queries over the points of one PointCloud, whatever index serves them (a
+/// KdTree, a map snapshot's own tree): what NormalEstimator::refine needs.
+class NeighbourSearch
+{
+   public:
+    virtual ~NeighbourSearch() = default;
+    /// The cloud whose points are searched (indices refer to it).
+    virtual const PointCloud* searchedCloud() const = 0;
+    /// The k nearest points of `query`, sorted by distance, into idx / dist2 (capacity k);
+    /// returns how many were found (<= k).
+    virtual std::size_t knn(const float* query, std::size_t k, std::uint32_t* idx,
+                            float* dist2) const = 0;
+};
+
 /// nanoflann (1.4 API) k-d tree over the x/y/z arrays of a PointCloud. The cloud must outlive the
 /// tree and must not change size without rebuild(). Queries are const and thread-safe.
 class KdTree

@@ -1,10 +1,12 @@
 #pragma once
+#include <locus/common/KdTree.h>
 #include <locus/common/PointCloud.h>
 #include <locus/maps/MapInspection.h>
 #include <locus/registration/RegistrationTarget.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -13,12 +15,17 @@ namespace locus
 /// An immutable, indexed set of map points with normals (one buffer of the double-buffered map):
 /// what registration queries. Its own nanoflann k-d tree (so that the index memory is known
 /// exactly). All queries are const and thread-safe.
-class MapSnapshot final : public RegistrationTarget
+class MapSnapshot final : public RegistrationTarget, public NeighbourSearch
 {
    public:
+    /// Before the snapshot is served (immutable from then on): may change the normals (tilts,
+    /// radii) of its cloud, never the points, using the snapshot's own tree for neighbours.
+    using Finish = std::function<void(PointCloud& cloud, const MapSnapshot& search)>;
+
     /// Takes the cloud (moved in; it must have normals or be empty) and builds its k-d tree with
-    /// at most `leafMaxSize` points per leaf.
-    explicit MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize = 10);
+    /// at most `leafMaxSize` points per leaf; then calls `finish` when given.
+    explicit MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize = 10,
+                         const Finish& finish = {});
     ~MapSnapshot() override;
     MapSnapshot(const MapSnapshot&) = delete;
     MapSnapshot& operator=(const MapSnapshot&) = delete;
@@ -35,6 +42,9 @@ class MapSnapshot final : public RegistrationTarget
 
     /// k nearest (sorted by distance) into out.
     std::size_t knn(const float* q, std::size_t k, std::vector<MapNeighbor>& out) const;
+    /// NeighbourSearch: k nearest (sorted by distance) as indices into cloud().
+    std::size_t knn(const float* q, std::size_t k, std::uint32_t* idx, float* dist2) const override;
+    const PointCloud* searchedCloud() const override { return &cloud_; }
     /// All points at squared distance < radius^2 (sorted by distance) into out.
     std::size_t radius(const float* q, float radius, std::vector<MapNeighbor>& out) const;
 

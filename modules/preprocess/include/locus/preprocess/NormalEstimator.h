@@ -80,6 +80,9 @@ class NormalEstimator
     /// cloud without normals. Does not touch degenerateFlags() / curvature().
     std::size_t refine(PointCloud& cloud, const KdTree& tree,
                        const std::vector<std::uint32_t>& which);
+    /// Same with any index over `cloud` (e.g. a map snapshot's own tree).
+    std::size_t refine(PointCloud& cloud, const NeighbourSearch& search,
+                       const std::vector<std::uint32_t>& which);
 
     /// Number of flagged points (too few neighbours or degenerate neighbourhood) in the last call.
     std::size_t degenerateCount() const { return degenerateCount_; }
@@ -103,7 +106,8 @@ class NormalEstimator
     };
     /// PCA normal (unoriented), tilt variance and curvature of point i; false when it has fewer
     /// than 3 neighbours or a degenerate neighbourhood.
-    bool estimateAt(const PointCloud& cloud, const KdTree& tree, std::size_t i, PointScratch& w,
+    template <class Search>
+    bool estimateAt(const PointCloud& cloud, const Search& tree, std::size_t i, PointScratch& w,
                     Eigen::Vector3d& nrm, float& tilt, float& curvature, float& support) const;
     struct Refined
     {
