@@ -24,6 +24,41 @@ PointCloud farPoint()
     return c;
 }
 
+/// A lidar ring on the floor z = 0 (a line of 30 points along x at y = 0.05) whose normals are
+/// tilted by 10 deg about y with an unknown tilt (1 rad^2).
+PointCloud tiltedRing()
+{
+    const float s10 = float(std::sin(10 * M_PI / 180)), c10 = float(std::cos(10 * M_PI / 180));
+    PointCloud ring;
+    for (int i = 0; i < 30; i++)
+    {
+        ring.push_back(0.1f * float(i) + 0.05f, 0.05f, 0.0f);
+        ring.nx.push_back(s10);
+        ring.ny.push_back(0.0f);
+        ring.nz.push_back(c10);
+        ring.tilt.push_back(1.0f);
+    }
+    return ring;
+}
+
+/// The floor around that ring: a 0.1 m grid of 40 x 10 points with exact normals, the ring's row
+/// left out.
+PointCloud floorAroundRing()
+{
+    PointCloud floor;
+    for (int i = 0; i < 40; i++)
+        for (int j = -5; j <= 5; j++)
+        {
+            if (j == 0) continue;  // the ring's row
+            floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+            floor.nx.push_back(0.0f);
+            floor.ny.push_back(0.0f);
+            floor.nz.push_back(1.0f);
+            floor.tilt.push_back(1e-4f);
+        }
+    return floor;
+}
+
 TEST(DoubleBufferedMap, DeduplicationKeepsTheFirstPointOfEachVoxel)
 {
     LocalMapParams p = exactParams("double_buffered");
@@ -63,26 +98,8 @@ TEST(DoubleBufferedMap, RefineNormalsReestimatesThemFromTheMapsOwnNeighbourhoods
     // own, carried as tilted by 10 deg with an unknown tilt); a later scan fills the floor
     // around it. With refineNormalsK the ring's points get the floor's normal from the map;
     // without, they keep what they came with. The later scan's own (correct) normals stay.
-    const float s10 = float(std::sin(10 * M_PI / 180)), c10 = float(std::cos(10 * M_PI / 180));
-    PointCloud ring, floor;
-    for (int i = 0; i < 30; i++)
-    {
-        ring.push_back(0.1f * float(i) + 0.05f, 0.05f, 0.0f);
-        ring.nx.push_back(s10);
-        ring.ny.push_back(0.0f);
-        ring.nz.push_back(c10);
-        ring.tilt.push_back(1.0f);
-    }
-    for (int i = 0; i < 40; i++)
-        for (int j = -5; j <= 5; j++)
-        {
-            if (j == 0) continue;  // the ring's row
-            floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
-            floor.nx.push_back(0.0f);
-            floor.ny.push_back(0.0f);
-            floor.nz.push_back(1.0f);
-            floor.tilt.push_back(1e-4f);
-        }
+    const float s10 = float(std::sin(10 * M_PI / 180));
+    const PointCloud ring = tiltedRing(), floor = floorAroundRing();
     for (const int k : {0, 20})
     {
         LocalMapParams p = exactParams("double_buffered");
@@ -141,29 +158,12 @@ TEST(DoubleBufferedMap, RefineNormalsWithRadiiReplacesOnlyWiderNeighbourhoods)
     // map's k = 20 neighbourhood (< 0.3 m); 0.05 m (denser data than the map holds) is kept. The
     // radii travel into the map's snapshot; the floor's points, inserted without radii (+inf,
     // unknown), all get the radius of the map neighbourhood that refined them (< 0.45 m).
-    const float s10 = float(std::sin(10 * M_PI / 180)), c10 = float(std::cos(10 * M_PI / 180));
+    const float s10 = float(std::sin(10 * M_PI / 180));
+    const PointCloud floor = floorAroundRing();
     for (const float radius : {5.0f, 0.05f})
     {
-        PointCloud ring, floor;
-        for (int i = 0; i < 30; i++)
-        {
-            ring.push_back(0.1f * float(i) + 0.05f, 0.05f, 0.0f);
-            ring.nx.push_back(s10);
-            ring.ny.push_back(0.0f);
-            ring.nz.push_back(c10);
-            ring.tilt.push_back(1.0f);
-            ring.support.push_back(radius);
-        }
-        for (int i = 0; i < 40; i++)
-            for (int j = -5; j <= 5; j++)
-            {
-                if (j == 0) continue;
-                floor.push_back(0.1f * float(i), 0.1f * float(j), 0.0f);
-                floor.nx.push_back(0.0f);
-                floor.ny.push_back(0.0f);
-                floor.nz.push_back(1.0f);
-                floor.tilt.push_back(1e-4f);
-            }
+        PointCloud ring = tiltedRing();
+        ring.support.assign(ring.size(), radius);
         LocalMapParams p = exactParams("double_buffered");
         p.refineNormalsK = 20;
         DoubleBufferedMap map(p);
