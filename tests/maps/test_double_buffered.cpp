@@ -206,6 +206,55 @@ TEST(DoubleBufferedMap, RefineNormalsWithRadiiReplacesOnlyWiderNeighbourhoods)
     }
 }
 
+TEST(DoubleBufferedMap, RefineNormalsOfA2DLaserMapStayInThePlane)
+{
+    // A 2D laser's map: a circular wall of radius 1 m in z = 0, every normal in the x-y plane.
+    // The first scan's points carry normals turned 10 deg from the radial direction (from a 5 m
+    // wide neighbourhood); a second scan fills the gaps. Refined, they get the radial normal of
+    // the 2D PCA, n_z exactly 0: the 3D PCA of points in one plane would give (0, 0, +-1).
+    const double turn = 10 * M_PI / 180;
+    PointCloud first, second;
+    for (int i = 0; i < 200; i++)
+    {
+        const double a = 2 * M_PI * i / 200;
+        PointCloud& c = i % 2 == 0 ? first : second;
+        c.push_back(float(std::cos(a)), float(std::sin(a)), 0.0f);
+        const double na = i % 2 == 0 ? a + turn : a;  // outward normals (viewpoint outside)
+        c.nx.push_back(float(std::cos(na)));
+        c.ny.push_back(float(std::sin(na)));
+        c.nz.push_back(0.0f);
+        c.tilt.push_back(i % 2 == 0 ? 1.0f : 1e-4f);
+        c.support.push_back(i % 2 == 0 ? 5.0f : 0.5f);
+    }
+    PointCloud far;
+    far.push_back(500.0f, 500.0f, 0.0f);
+    far.nx = {1.0f};
+    far.ny = {0.0f};
+    far.nz = {0.0f};
+    far.tilt = {1e-4f};
+    far.support = {1.0f};
+    LocalMapParams p = exactParams("double_buffered");
+    p.refineNormalsK = 20;
+    DoubleBufferedMap map(p);
+    map.insert(first);
+    map.sync();
+    map.insert(second);
+    map.sync();
+    map.insert(far);  // serves the refine made after the second rebuild
+    PointCloud out;
+    map.exportPoints(out);
+    ASSERT_EQ(out.size(), 201u);
+    for (std::size_t i = 0; i < first.size(); i++)  // the first scan's points come first
+    {
+        EXPECT_EQ(out.nz[i], 0.0f) << i;
+        const double radial = std::atan2(double(out.y[i]), double(out.x[i]));
+        const double normal = std::atan2(double(out.ny[i]), double(out.nx[i]));
+        // Within half a point spacing (pi / 200): 20 neighbours are not symmetric about the point.
+        EXPECT_NEAR(std::remainder(normal - radial, 2 * M_PI), 0.0, 0.017) << i;
+        EXPECT_LT(out.support[i], 5.0f) << i;
+    }
+}
+
 TEST(DoubleBufferedMap, RealTimeModeServesTheLastFinishedSnapshot)
 {
     LocalMapParams p = exactParams("double_buffered");

@@ -104,6 +104,10 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     np.k = p.refineNormalsK;
     np.tilt_variance = out.hasTilt();
     np.support_radius = out.hasSupport();
+    // A 2D laser's map (NormalEstimatorParams::planar: every normal exactly in the x-y plane) is
+    // refined with the same 2D PCA: the 3D one of points in one plane is that plane's normal.
+    // A 3D map has a normal with n_z != 0 among its first points (the loop ends there).
+    np.planar = std::all_of(out.nz.begin(), out.nz.end(), [](float v) { return v == 0.0f; });
     NormalEstimator est(np);
     if (search)
         est.refine(out, *search, which);
