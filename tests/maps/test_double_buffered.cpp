@@ -12,14 +12,15 @@ namespace locus::test
 namespace
 {
 /// One point with a normal, far from the others: inserting it makes the map rebuild, which
-/// serves the normals refined after the previous rebuild.
-PointCloud farPoint()
+/// serves the normals refined after the previous rebuild. inPlane: at z = 0 with a normal in the
+/// x-y plane, as a 2D laser's map point.
+PointCloud farPoint(bool inPlane = false)
 {
     PointCloud c;
-    c.push_back(500.0f, 500.0f, 500.0f);
-    c.nx = {0.0f};
+    c.push_back(500.0f, 500.0f, inPlane ? 0.0f : 500.0f);
+    c.nx = {inPlane ? 1.0f : 0.0f};
     c.ny = {0.0f};
-    c.nz = {1.0f};
+    c.nz = {inPlane ? 0.0f : 1.0f};
     c.tilt = {1e-4f};
     return c;
 }
@@ -226,13 +227,6 @@ TEST(DoubleBufferedMap, RefineNormalsOfA2DLaserMapStayInThePlane)
         c.tilt.push_back(i % 2 == 0 ? 1.0f : 1e-4f);
         c.support.push_back(i % 2 == 0 ? 5.0f : 0.5f);
     }
-    PointCloud far;
-    far.push_back(500.0f, 500.0f, 0.0f);
-    far.nx = {1.0f};
-    far.ny = {0.0f};
-    far.nz = {0.0f};
-    far.tilt = {1e-4f};
-    far.support = {1.0f};
     LocalMapParams p = exactParams("double_buffered");
     p.refineNormalsK = 20;
     DoubleBufferedMap map(p);
@@ -240,7 +234,7 @@ TEST(DoubleBufferedMap, RefineNormalsOfA2DLaserMapStayInThePlane)
     map.sync();
     map.insert(second);
     map.sync();
-    map.insert(far);  // serves the refine made after the second rebuild
+    map.insert(farPoint(true));  // serves the refine made after the second rebuild
     PointCloud out;
     map.exportPoints(out);
     ASSERT_EQ(out.size(), 201u);
