@@ -69,7 +69,8 @@ enum class RefineSet
 /// towards the sensor on average); the map holds many scans there, and the neighbourhood of a
 /// point inside the map surrounds it. With radii, only points whose normal came from a wider
 /// neighbourhood than the map's at the added point are estimated (refine() keeps the others).
-/// `search`: an index over `out` (a snapshot's own tree); null: a k-d tree is built here.
+/// `search`: an index over `out`'s points (a snapshot's own tree, also for a copy of its cloud);
+/// null: a k-d tree is built here.
 void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fresh,
                          const LocalMapParams& p, RefineSet set,
                          const NeighbourSearch* search = nullptr)
@@ -352,8 +353,9 @@ void DoubleBufferedMap::workerLoop()
         jobRemovals_.clear();
         jobKeep_.reset();
         jobBase_.reset();
-        refinedFor_.reset();  // used (or superseded) by this rebuild
-        refinedBase_ = PointCloud();
+        refinedFor_.reset();     // used (or superseded) by this rebuild
+        PointCloud usedRefined;  // freed outside the mutex, below
+        std::swap(usedRefined, refinedBase_);
         std::swap(ready_, snap);  // snap now holds a superseded, never-served snapshot (or null)
         rebuilds_++;
         // Replay what was inserted or removed meanwhile.
@@ -362,6 +364,7 @@ void DoubleBufferedMap::workerLoop()
         lk.unlock();
         snap.reset();
         base.reset();
+        usedRefined = PointCloud();
         lk.lock();
         jobRunning_ = false;
         cv_.notify_all();
@@ -375,8 +378,8 @@ void DoubleBufferedMap::workerLoop()
             refining_ = true;
             lk.unlock();
             const double rcpu0 = threadCpuSeconds();
-            PointCloud refined = built->cloud();
-            refineNormalsAround(refined, fresh_, params_, RefineSet::Around);
+            PointCloud refined = built->cloud();  // the same points: the snapshot's tree serves
+            refineNormalsAround(refined, fresh_, params_, RefineSet::Around, built.get());
             const double rcpu = threadCpuSeconds() - rcpu0;
             lk.lock();
             refinedBase_ = std::move(refined);

@@ -67,10 +67,14 @@ void requireTree(const PointCloud& cloud, const KdTree& tree, const char* who)
         throw Error(std::string(who) + ": the k-d tree is not built over this cloud");
 }
 
+/// The search must index `cloud` or a cloud with exactly its points in the same order (a copy
+/// that differs only in normals).
 void requireTree(const PointCloud& cloud, const NeighbourSearch& search, const char* who)
 {
-    if (!cloud.empty() && search.searchedCloud() != &cloud)
-        throw Error(std::string(who) + ": the k-d tree is not built over this cloud");
+    const PointCloud* s = search.searchedCloud();
+    if (cloud.empty() || s == &cloud) return;
+    if (!s || s->x != cloud.x || s->y != cloud.y || s->z != cloud.z)
+        throw Error(std::string(who) + ": the k-d tree is not built over this cloud's points");
 }
 
 /// A KdTree as a NeighbourSearch.

@@ -80,7 +80,8 @@ class NormalEstimator
     /// cloud without normals. Does not touch degenerateFlags() / curvature().
     std::size_t refine(PointCloud& cloud, const KdTree& tree,
                        const std::vector<std::uint32_t>& which);
-    /// Same with any index over `cloud` (e.g. a map snapshot's own tree).
+    /// Same with any index over `cloud`, or over a cloud with exactly the same points in the same
+    /// order (e.g. a map snapshot's own tree, for a copy of its cloud).
     std::size_t refine(PointCloud& cloud, const NeighbourSearch& search,
                        const std::vector<std::uint32_t>& which);
 
