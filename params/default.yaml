@@ -159,6 +159,13 @@ map:                    # paper step 10 (sliding window)
   recenter_distance: 25.0
   voxel_leaf: 0.1
   deterministic: true   # double_buffered: wait for rebuilds -> bit-identical runs
+  # deterministic_lag (double_buffered, deterministic): a keyframe made for the distance is
+  # registered against from 1 + lag scans after it on (its rebuild has lag + 1 scan periods
+  # before a scan waits); one made for a turn (keyframes.rotation) from the next scan on.
+  # 1 (issue-14 note, session 15; tuning rows): tunnel s1 pure lidar max/median ms_total
+  # 5.87 -> 2.18 and APE max 0.60 -> 0.47 %, cave s1 wheel 6.33 -> 1.72. Every keyframe late
+  # (no turn rule) broke BALM every 2nd scan: 0.043 -> 6.0 m.
+  deterministic_lag: 1
   kd_leaf_max_size: 10  # double_buffered
   ikd_delete_ratio: 0.5 # ikd_tree (alpha_del)
   ikd_balance_ratio: 0.6  # ikd_tree (alpha_bal)

@@ -2,8 +2,11 @@
 // original's octree map), replay of points inserted during a rebuild, real-time mode.
 #include <locus/maps/DoubleBufferedMap.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
+#include <thread>
 
 #include "maps_test_util.h"
 
@@ -247,6 +250,104 @@ TEST(DoubleBufferedMap, RefineNormalsOfA2DLaserMapStayInThePlane)
         EXPECT_NEAR(std::remainder(normal - radial, 2 * M_PI), 0.0, 0.017) << i;
         EXPECT_LT(out.support[i], 5.0f) << i;
     }
+}
+
+/// The sizes target() serves at calls 1..calls, with clouds of 10, 20, 30, .. points inserted
+/// before call 1 (insert()) and after each call (insertLaggable(), but insert() after the calls
+/// in `urgent`); `jitter`: a random pause (0-3 ms) around each call, so the worker is sometimes
+/// done and sometimes not.
+std::vector<std::size_t> servedSizes(const LocalMapParams& p, int calls, bool jitter,
+                                     const std::set<int>& urgent = {})
+{
+    DoubleBufferedMap map(p);
+    std::mt19937 rng(17);
+    std::uniform_int_distribution<int> pause(0, 3000);
+    std::vector<std::size_t> sizes;
+    for (int t = 0; t <= calls; t++)
+    {
+        if (t > 0)
+        {
+            if (jitter) std::this_thread::sleep_for(std::chrono::microseconds(pause(rng)));
+            sizes.push_back(map.target()->size());
+        }
+        const PointCloud c =
+            randomCloud(std::size_t(10 * (t + 1)), rng, Eigen::Vector3f::Zero(), 5.0f);
+        if (t == 0 || urgent.count(t))
+            map.insert(c);
+        else
+            map.insertLaggable(c);
+        if (jitter) std::this_thread::sleep_for(std::chrono::microseconds(pause(rng)));
+    }
+    return sizes;
+}
+
+TEST(DoubleBufferedMap, DeterministicLagServesTheMapOfLagCallsBefore)
+{
+    LocalMapParams p = exactParams("double_buffered");
+    ASSERT_TRUE(p.deterministic);
+    const int calls = 8;
+    for (const int lag : {0, 1, 3})
+    {
+        p.deterministicLag = lag;
+        // Call t sees the clouds inserted before call max(1, t - lag): clouds 0 .. that - 1.
+        std::vector<std::size_t> expect;
+        for (int t = 1; t <= calls; t++)
+        {
+            const int before = std::max(1, t - lag);
+            expect.push_back(std::size_t(5 * before * (before + 1)));  // 10 + 20 + .. + 10 before
+        }
+        EXPECT_EQ(servedSizes(p, calls, false), expect) << "lag " << lag;
+        EXPECT_EQ(servedSizes(p, calls, true), expect) << "lag " << lag << ", jittered";
+    }
+    // An insert() after call 4 is served from call 5 on, with everything inserted before it.
+    p.deterministicLag = 3;
+    const std::vector<std::size_t> expect{10, 10, 10, 10, 150, 150, 150, 150};
+    EXPECT_EQ(servedSizes(p, calls, false, {4}), expect);
+    EXPECT_EQ(servedSizes(p, calls, true, {4}), expect);
+}
+
+TEST(DoubleBufferedMap, DeterministicLagNeverServesAnOlderMapThanSyncDid)
+{
+    LocalMapParams p = exactParams("double_buffered");
+    p.deterministicLag = 2;
+    DoubleBufferedMap map(p);
+    std::mt19937 rng(19);
+    map.insert(randomCloud(100, rng, Eigen::Vector3f::Zero(), 5.0f));
+    EXPECT_EQ(map.target()->size(), 100u);
+    map.insertLaggable(randomCloud(100, rng, Eigen::Vector3f::Zero(), 5.0f));
+    EXPECT_EQ(map.target()->size(), 100u);  // lagged
+    map.sync();
+    EXPECT_EQ(map.target()->size(), 200u);  // sync() made everything visible
+    PointCloud out;
+    map.exportPoints(out);
+    EXPECT_EQ(out.size(), 200u);
+}
+
+TEST(DoubleBufferedMap, AWindowRecentreIsAppliedWithTheNextBatch)
+{
+    LocalMapParams p = exactParams("double_buffered");
+    p.windowHalfSize = 10.0;
+    p.recenterDistance = 5.0;
+    DoubleBufferedMap map(p);
+    map.updateRobotPosition(Eigen::Vector3d::Zero());
+    PointCloud c;
+    addPoint(c, -9.5f, 0, 0);  // outside the window centred at x = 5.5
+    addPoint(c, 9.5f, 0, 0);
+    map.insert(c);
+    EXPECT_EQ(map.target()->size(), 2u);
+    const std::size_t rebuilds = map.rebuilds();
+    map.updateRobotPosition(Eigen::Vector3d(5.5, 0, 0));  // re-centred: no rebuild of its own
+    EXPECT_EQ(map.target()->size(), 2u);
+    EXPECT_EQ(map.rebuilds(), rebuilds);
+    PointCloud next;
+    addPoint(next, 12.0f, 0, 0);  // inside the new window only
+    map.insert(next);
+    const auto t = map.target();
+    ASSERT_EQ(t->size(), 2u);  // the crop came with the insert: 9.5 and 12
+    std::vector<double> xs{t->point(0).x(), t->point(1).x()};
+    std::sort(xs.begin(), xs.end());
+    EXPECT_EQ(xs, (std::vector<double>{9.5, 12.0}));
+    EXPECT_EQ(map.rebuilds(), rebuilds + 1);
 }
 
 TEST(DoubleBufferedMap, RealTimeModeServesTheLastFinishedSnapshot)

@@ -307,6 +307,24 @@ TEST(KeyframeMap, InsertsOnlyKeyframesThatAreAllowed)
     EXPECT_EQ(map.size(), 3 * one);
 }
 
+TEST(KeyframeMap, AKeyframeForATurnIsServedAtOnceOneForTheDistanceLate)
+{
+    locus::LocalMapParams mp;
+    mp.voxelLeaf = 0;  // keep every point: sizes are exact
+    mp.deterministicLag = 1;
+    locus::KeyframeParams kp;  // 1 m / 0.3 rad
+    locus::KeyframeMap map(mp, kp);
+    const locus::PointCloud scan = locus::test::syntheticRoom(3, 50);
+    map.start(scan, Eigen::Isometry3d::Identity());
+    const std::size_t one = scan.size();
+    EXPECT_EQ(map.target()->size(), one);
+    EXPECT_TRUE(map.update(scan, pose(1.2, 0, 0), true));  // for the distance
+    EXPECT_EQ(map.target()->size(), one);                  // one scan late
+    EXPECT_EQ(map.target()->size(), 2 * one);
+    EXPECT_TRUE(map.update(scan, pose(1.3, 0, 0.35), true));  // for a turn: at once
+    EXPECT_EQ(map.target()->size(), 3 * one);
+}
+
 TEST(ScanMatcher, ScanToScanRecoversAKnownStepAndRejectsImplausibleOnes)
 {
     const locus::PointCloud room = locus::test::syntheticRoom(7, 800);

@@ -59,7 +59,7 @@ bool removed(const PointCloud& c, std::size_t i, const std::optional<Eigen::Alig
 enum class RefineSet
 {
     Fresh,   ///< the points just added
-    Around,  ///< those and their k nearest map points
+    Around,  ///< their k nearest map points (after a Fresh pass on the same snapshot)
 };
 
 /// LocalMapParams::refineNormalsK: the normals (tilts, radii) of the points just added (and, with
@@ -83,6 +83,16 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     std::vector<float> d2(k);
     which.reserve(fresh.size() * 4);
     const bool withSupport = out.hasSupport();
+    // Around: the fresh points themselves are left out. The Fresh pass estimated them on the same
+    // points and tree, so the estimate would be the same, and refine() keeps a normal whose new
+    // estimate is not strictly better: skipping them changes no result (a sixth of the
+    // estimates on balm_os0_indoor, where every scan is a keyframe).
+    std::vector<char> isFresh;
+    if (set == RefineSet::Around)
+    {
+        isFresh.assign(out.size(), 0);
+        for (const std::uint32_t f : fresh) isFresh[f] = 1;
+    }
     for (const std::uint32_t f : fresh)
     {
         const float q[3] = {out.x[f], out.y[f], out.z[f]};
@@ -97,7 +107,7 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
             continue;
         }
         for (std::size_t j = 0; j < n; j++)
-            if (wider(idx[j])) which.push_back(idx[j]);
+            if (!isFresh[idx[j]] && wider(idx[j])) which.push_back(idx[j]);
     }
     std::sort(which.begin(), which.end());
     which.erase(std::unique(which.begin(), which.end()), which.end());
@@ -237,6 +247,7 @@ DoubleBufferedMap::DoubleBufferedMap(const LocalMapParams& params)
     : params_(params), window_(params.windowHalfSize, params.recenterDistance)
 {
     active_ = std::make_shared<MapSnapshot>(PointCloud(), params_.kdLeafMaxSize);
+    newest_ = active_;
     worker_ = std::thread([this] { workerLoop(); });
 }
 
@@ -250,37 +261,56 @@ DoubleBufferedMap::~DoubleBufferedMap()
     worker_.join();
 }
 
+void DoubleBufferedMap::closeOpenLocked()
+{
+    if (open_.empty()) return;
+    open_.id = ++closed_;
+    queue_.push_back(std::move(open_));
+    open_ = Batch();
+    cv_.notify_all();
+}
+
 void DoubleBufferedMap::insert(const PointCloud& pts)
 {
     if (pts.empty()) return;
     detail::requireNormals(pts, "DoubleBufferedMap::insert");
     std::lock_guard<std::mutex> lk(mtx_);
+    insertLocked(pts, false);
+}
+
+void DoubleBufferedMap::insertLaggable(const PointCloud& pts)
+{
+    if (pts.empty()) return;
+    detail::requireNormals(pts, "DoubleBufferedMap::insertLaggable");
+    std::lock_guard<std::mutex> lk(mtx_);
+    insertLocked(pts, true);
+}
+
+void DoubleBufferedMap::insertLocked(const PointCloud& pts, bool laggable)
+{
     window_.ensureCentered();
-    const std::size_t before = pending_.size();
     for (std::size_t i = 0; i < pts.size(); i++)
-        if (window_.contains(pts.x[i], pts.y[i], pts.z[i])) appendPoint(pending_, pts, i);
-    if (pending_.size() != before && !jobRunning_ && !jobPending_) startRebuildLocked();
+        if (window_.contains(pts.x[i], pts.y[i], pts.z[i])) appendPoint(open_.added, pts, i);
+    if (open_.added.empty()) return;
+    closeOpenLocked();
+    if (!laggable) lastUrgent_ = closed_;
 }
 
 void DoubleBufferedMap::updateRobotPosition(const Eigen::Vector3d& p)
 {
     std::lock_guard<std::mutex> lk(mtx_);
     if (!window_.update(p)) return;
-    // Re-centred: everything present now must be cropped to the new box.
+    // Re-centred: everything present now must be cropped to the new box, at the next batch.
     const Eigen::AlignedBox3d box = window_.box();
-    nextKeep_ = nextKeep_ ? nextKeep_->intersection(box) : box;
-    filterInPlace(pending_, box, {});
-    if (!jobRunning_ && !jobPending_) startRebuildLocked();
+    open_.keep = open_.keep ? open_.keep->intersection(box) : box;
 }
 
 void DoubleBufferedMap::removeLocked(const Removal& r)
 {
-    // Points pending now are removed now; points already in a snapshot (or handed to the running
-    // rebuild, hence in its output) at the next rebuild.
-    const std::vector<Removal> one{r};
-    filterInPlace(pending_, std::nullopt, one);
-    nextRemovals_.push_back(r);
-    if (!jobRunning_ && !jobPending_) startRebuildLocked();
+    // Applied to the base of the batch's rebuild, which holds every point inserted before.
+    open_.removals.push_back(r);
+    closeOpenLocked();
+    lastUrgent_ = closed_;
 }
 
 void DoubleBufferedMap::removeBox(const Eigen::AlignedBox3d& box)
@@ -302,17 +332,13 @@ void DoubleBufferedMap::removeRadius(const Eigen::Vector3d& center, double radiu
     removeLocked(r);
 }
 
-void DoubleBufferedMap::startRebuildLocked()
+std::uint64_t DoubleBufferedMap::floorLocked() const
 {
-    // Caller holds mtx_ and no job is queued or running: hand the pending work to the worker.
-    std::swap(inFlight_, pending_);
-    pending_.clear();
-    std::swap(jobRemovals_, nextRemovals_);
-    nextRemovals_.clear();
-    jobKeep_ = nextKeep_;
-    nextKeep_.reset();
-    jobPending_ = true;
-    cv_.notify_all();
+    // The oldest snapshot a target() may still serve: the one the last call wanted (it may be
+    // waiting for it), or every batch closed so far before the first call. Later calls want
+    // newer ones, and none is older than the active one.
+    if (closedAtTarget_.empty()) return closed_;
+    return std::max(activeId_, closedAtTarget_.front());
 }
 
 void DoubleBufferedMap::workerLoop()
@@ -320,12 +346,27 @@ void DoubleBufferedMap::workerLoop()
     std::unique_lock<std::mutex> lk(mtx_);
     for (;;)
     {
-        cv_.wait(lk, [this] { return stop_ || jobPending_; });
+        cv_.wait(lk, [this] { return stop_ || !queue_.empty(); });
         if (stop_) return;
-        jobPending_ = false;
+        running_ = std::move(queue_.front());
+        queue_.pop_front();
+        // Real-time mode: the batches queued behind this one are merged into it (their crops
+        // and removals also apply to its points). Deterministic mode: one snapshot per batch.
+        while (!params_.deterministic && !queue_.empty())
+        {
+            Batch& next = queue_.front();
+            filterInPlace(running_.added, next.keep, next.removals);
+            for (std::size_t i = 0; i < next.added.size(); i++)
+                appendPoint(running_.added, next.added, i);
+            running_.removals.insert(running_.removals.end(), next.removals.begin(),
+                                     next.removals.end());
+            if (next.keep)
+                running_.keep = running_.keep ? running_.keep->intersection(*next.keep) : next.keep;
+            running_.id = next.id;
+            queue_.pop_front();
+        }
         jobRunning_ = true;
-        // The base is the newest finished snapshot (ready_ if not yet swapped in).
-        std::shared_ptr<const MapSnapshot> base = ready_ ? ready_ : active_;
+        std::shared_ptr<const MapSnapshot> base = newest_;
         jobBase_ = base;
         lk.unlock();
         const double cpu0 = threadCpuSeconds();
@@ -338,33 +379,41 @@ void DoubleBufferedMap::workerLoop()
         // neighbourhoods around them after it is served (below).
         const MapSnapshot::Finish refineAdded = [this](PointCloud& c, const MapSnapshot& s)
         { refineNormalsAround(c, fresh_, params_, RefineSet::Fresh, &s); };
-        std::shared_ptr<const MapSnapshot> snap = std::make_shared<MapSnapshot>(
-            buildCloud(baseCloud, inFlight_, jobKeep_, jobRemovals_, params_, fresh_),
+        std::shared_ptr<const MapSnapshot> built = std::make_shared<MapSnapshot>(
+            buildCloud(baseCloud, running_.added, running_.keep, running_.removals, params_,
+                       fresh_),
             params_.kdLeafMaxSize,
             params_.refineNormalsK > 0 ? refineAdded : MapSnapshot::Finish());
-        std::shared_ptr<const MapSnapshot> built = snap;
         const double cpu = threadCpuSeconds() - cpu0;
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         lk.lock();
         rebuildCpu_ += cpu;
         lastRebuildWall_ = wall;
-        inFlight_.clear();
-        jobRemovals_.clear();
-        jobKeep_.reset();
+        Batch used = std::move(running_);  // freed outside the mutex, below
+        running_ = Batch();
         jobBase_.reset();
         refinedFor_.reset();     // used (or superseded) by this rebuild
         PointCloud usedRefined;  // freed outside the mutex, below
         std::swap(usedRefined, refinedBase_);
-        std::swap(ready_, snap);  // snap now holds a superseded, never-served snapshot (or null)
+        newest_ = built;
+        built_ = used.id;
         rebuilds_++;
-        // Replay what was inserted or removed meanwhile.
-        if (!pending_.empty() || !nextRemovals_.empty() || nextKeep_) startRebuildLocked();
+        // The snapshots target() can no longer serve (real-time mode: all but the newest).
+        std::vector<std::shared_ptr<const MapSnapshot>> released;
+        const std::uint64_t floor = params_.deterministic ? floorLocked() : built_;
+        while (!finished_.empty() && finished_.front().first < floor)
+        {
+            released.push_back(std::move(finished_.front().second));
+            finished_.pop_front();
+        }
+        if (built_ >= floor) finished_.emplace_back(built_, built);
         // Free superseded buffers outside the mutex, before reporting completion.
         lk.unlock();
-        snap.reset();
+        released.clear();
         base.reset();
         usedRefined = PointCloud();
+        used = Batch();
         lk.lock();
         jobRunning_ = false;
         cv_.notify_all();
@@ -383,33 +432,52 @@ void DoubleBufferedMap::workerLoop()
             const double rcpu = threadCpuSeconds() - rcpu0;
             lk.lock();
             refinedBase_ = std::move(refined);
-            refinedFor_ = std::move(built);
+            refinedFor_ = built;
             rebuildCpu_ += rcpu;
             refining_ = false;
             cv_.notify_all();
         }
+        lk.unlock();
         built.reset();
+        lk.lock();
     }
 }
 
-std::shared_ptr<const MapSnapshot> DoubleBufferedMap::newestFinished(
-    std::unique_lock<std::mutex>& lk) const
+void DoubleBufferedMap::serveLocked(std::uint64_t wanted, std::unique_lock<std::mutex>& lk,
+                                    std::vector<std::shared_ptr<const MapSnapshot>>& released)
 {
-    if (params_.deterministic) cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
-    return ready_ ? ready_ : active_;
+    // Serves the snapshot of batch `wanted` (deterministic mode: waits for it), or the newest
+    // finished one (real-time mode); never an older one than served before.
+    if (params_.deterministic)
+    {
+        wanted = std::max(wanted, activeId_);
+        cv_.wait(lk, [&] { return built_ >= wanted; });
+        while (!finished_.empty() && finished_.front().first < wanted)
+        {
+            released.push_back(std::move(finished_.front().second));
+            finished_.pop_front();
+        }
+        if (!finished_.empty() && finished_.front().first == wanted)
+        {
+            released.push_back(std::move(active_));
+            active_ = finished_.front().second;
+            activeId_ = wanted;
+        }
+        return;
+    }
+    if (finished_.empty()) return;
+    released.push_back(std::move(active_));
+    active_ = std::move(finished_.back().second);
+    activeId_ = finished_.back().first;
+    for (auto& f : finished_) released.push_back(std::move(f.second));
+    finished_.clear();
 }
 
 std::shared_ptr<const MapSnapshot> DoubleBufferedMap::snapshot()
 {
-    std::shared_ptr<const MapSnapshot> old;  // released after the mutex
+    std::vector<std::shared_ptr<const MapSnapshot>> released;  // freed after the mutex
     std::unique_lock<std::mutex> lk(mtx_);
-    if (params_.deterministic) cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_; });
-    if (ready_)
-    {
-        old = std::move(active_);
-        active_ = std::move(ready_);
-        ready_.reset();
-    }
+    serveLocked(closed_, lk, released);
     auto s = active_;
     lk.unlock();
     return s;
@@ -417,7 +485,18 @@ std::shared_ptr<const MapSnapshot> DoubleBufferedMap::snapshot()
 
 std::shared_ptr<const RegistrationTarget> DoubleBufferedMap::target()
 {
-    return snapshot();
+    std::vector<std::shared_ptr<const MapSnapshot>> released;  // freed after the mutex
+    std::unique_lock<std::mutex> lk(mtx_);
+    // LocalMapParams::deterministicLag: the batches closed before the call deterministicLag
+    // calls ago (before the first one for the first calls), and those of every insert() and
+    // removal so far.
+    const std::size_t lag = std::size_t(std::max(0, params_.deterministicLag));
+    closedAtTarget_.push_back(closed_);
+    while (closedAtTarget_.size() > lag + 1) closedAtTarget_.pop_front();
+    serveLocked(std::max(closedAtTarget_.front(), lastUrgent_), lk, released);
+    auto s = active_;
+    lk.unlock();
+    return s;
 }
 
 std::size_t DoubleBufferedMap::knn(const Eigen::Vector3f& q, std::size_t k,
@@ -426,7 +505,8 @@ std::size_t DoubleBufferedMap::knn(const Eigen::Vector3f& q, std::size_t k,
     std::shared_ptr<const MapSnapshot> s;
     {
         std::unique_lock<std::mutex> lk(mtx_);
-        s = newestFinished(lk);
+        if (params_.deterministic) cv_.wait(lk, [this] { return built_ >= closed_; });
+        s = newest_;
     }
     return s->knn(q.data(), k, out);
 }
@@ -437,24 +517,34 @@ std::size_t DoubleBufferedMap::radiusSearch(const Eigen::Vector3f& q, float radi
     std::shared_ptr<const MapSnapshot> s;
     {
         std::unique_lock<std::mutex> lk(mtx_);
-        s = newestFinished(lk);
+        if (params_.deterministic) cv_.wait(lk, [this] { return built_ >= closed_; });
+        s = newest_;
     }
     return s->radius(q.data(), radius, out);
 }
 
 void DoubleBufferedMap::sync()
 {
+    std::vector<std::shared_ptr<const MapSnapshot>> released;  // freed after the mutex
+    std::unique_lock<std::mutex> lk(mtx_);
+    closeOpenLocked();  // pending window crops too
+    cv_.wait(lk, [this] { return queue_.empty() && !jobRunning_ && !refining_; });
+    // Everything is visible from now on (a lagged target() never serves an older snapshot).
+    if (newest_ != active_)
     {
-        std::unique_lock<std::mutex> lk(mtx_);
-        cv_.wait(lk, [this] { return !jobRunning_ && !jobPending_ && !refining_; });
+        released.push_back(std::move(active_));
+        active_ = newest_;
+        activeId_ = built_;
     }
-    snapshot();
+    for (auto& f : finished_) released.push_back(std::move(f.second));
+    finished_.clear();
+    lk.unlock();
 }
 
 bool DoubleBufferedMap::rebuilding() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    return jobRunning_ || jobPending_;
+    return jobRunning_ || !queue_.empty();
 }
 
 double DoubleBufferedMap::rebuildCpuSeconds() const
@@ -472,27 +562,36 @@ double DoubleBufferedMap::lastRebuildSeconds() const
 std::size_t DoubleBufferedMap::size() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
-    const auto& newest = ready_ ? ready_ : active_;
-    return newest->size() + inFlight_.size() + pending_.size();
+    std::size_t n = newest_->size() + running_.added.size() + open_.added.size();
+    for (const auto& b : queue_) n += b.added.size();
+    return n;
 }
 
 MapMemory DoubleBufferedMap::memory() const
 {
     std::lock_guard<std::mutex> lk(mtx_);
     MapMemory m;
-    // Every distinct live snapshot: the active one, a finished one not yet swapped in, and the
-    // base of the running rebuild (after a swap it may be neither).
-    const MapSnapshot* snaps[3] = {active_.get(), ready_.get(), jobBase_.get()};
-    for (int i = 0; i < 3; i++)
+    // Every distinct live snapshot: the active one, the built ones target() may still serve, the
+    // newest, and the base of the running rebuild.
+    std::vector<const MapSnapshot*> snaps{active_.get(), newest_.get(), jobBase_.get()};
+    for (const auto& f : finished_) snaps.push_back(f.second.get());
+    std::sort(snaps.begin(), snaps.end());
+    snaps.erase(std::unique(snaps.begin(), snaps.end()), snaps.end());
+    for (const MapSnapshot* s : snaps)
     {
-        if (!snaps[i] || (i >= 1 && snaps[i] == snaps[0]) || (i == 2 && snaps[2] == snaps[1]))
-            continue;
-        const MapMemory sm = snaps[i]->memory();
+        if (!s) continue;
+        const MapMemory sm = s->memory();
         m.points += sm.points;
         m.index += sm.index;
     }
-    m.buffers = cloudBytes(pending_) + cloudBytes(inFlight_) + cloudBytes(refinedBase_) +
-                (nextRemovals_.capacity() + jobRemovals_.capacity()) * sizeof(Removal);
+    std::size_t removals = open_.removals.capacity() + running_.removals.capacity();
+    m.buffers = cloudBytes(open_.added) + cloudBytes(running_.added) + cloudBytes(refinedBase_);
+    for (const auto& b : queue_)
+    {
+        m.buffers += cloudBytes(b.added);
+        removals += b.removals.capacity();
+    }
+    m.buffers += removals * sizeof(Removal);
     return m;
 }
 

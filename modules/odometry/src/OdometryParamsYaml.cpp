@@ -203,6 +203,7 @@ bool readMap(YamlSection s, LocalMapParams& m)
         throw Error(s.where("recenter_distance") + ": must be <= window_half_size");
     m.voxelLeaf = s.getDouble("voxel_leaf", m.voxelLeaf, 0.0, 10.0);
     m.deterministic = s.getBool("deterministic", m.deterministic);
+    m.deterministicLag = s.getInt("deterministic_lag", m.deterministicLag, 0, 100);
     m.kdLeafMaxSize = s.getInt("kd_leaf_max_size", m.kdLeafMaxSize, 1, 1000);
     m.ikdDeleteRatio = s.getDouble("ikd_delete_ratio", m.ikdDeleteRatio, 0.01, 0.99);
     m.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", m.ikdBalanceRatio, 0.5, 0.99);

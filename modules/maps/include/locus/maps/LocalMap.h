@@ -33,6 +33,12 @@ struct LocalMapParams
     /// so results do not depend on timing (batch runs, bit-identical trajectories). false:
     /// real-time, they never wait and serve the last finished index.
     bool deterministic = true;
+    /// double_buffered, deterministic mode: points inserted with LocalMap::insertLaggable after
+    /// scan s (the t-th target() call) are registered against from scan s + 1 + lag on, those
+    /// inserted with insert() from scan s + 1 on (and with them everything inserted before).
+    /// Their rebuild then has lag + 1 scan periods to finish before a scan waits for it, and
+    /// results still do not depend on timing. 0: every insert from the next scan on (LOCUS 2.0).
+    int deterministicLag = 0;
     /// double_buffered: maximum points per leaf of the nanoflann k-d tree (>= 1).
     int kdLeafMaxSize = 10;
     /// ikd_tree: a subtree is rebuilt when more than this fraction of its nodes are deleted
@@ -84,6 +90,10 @@ class LocalMap
     /// Adds points with normals, already in the world frame. Throws locus::Error when the cloud
     /// has no normals or inconsistent channels.
     virtual void insert(const PointCloud& worldPoints) = 0;
+    /// The same, for points the next scans can do without for a while (a keyframe that adds
+    /// little new view): DoubleBufferedMap in deterministic mode may serve them
+    /// LocalMapParams::deterministicLag scans late; every other map inserts them at once.
+    virtual void insertLaggable(const PointCloud& worldPoints) { insert(worldPoints); }
     /// Reports the robot position; slides the window when it crossed the re-centre distance.
     virtual void updateRobotPosition(const Eigen::Vector3d& p) = 0;
     /// The current registration target: nearest() within a maximum distance, point()/normal() by

@@ -1,8 +1,20 @@
 #pragma once
 #include <locus/maps/MapInspection.h>
 
+#include <type_traits>
+#include <utility>
+
 namespace locus
 {
+/// Whether a map class has insertLaggable() of its own (else the adapter inserts at once).
+template <class Map, class = void>
+inline constexpr bool kHasInsertLaggable = false;
+template <class Map>
+inline constexpr bool kHasInsertLaggable<
+    Map,
+    std::void_t<decltype(std::declval<Map&>().insertLaggable(std::declval<const PointCloud&>()))>> =
+    true;
+
 /// Gives a concrete map class (DoubleBufferedMap, IncrementalKdTreeMap, VoxelHashMap) the
 /// LocalMap and MapInspection interfaces by forwarding each call to the member function of the
 /// same name: the one place where the interfaces are implemented, so the map classes themselves
@@ -19,6 +31,13 @@ class MapAdapter final : public InspectableMap
     const Map& map() const { return map_; }
 
     void insert(const PointCloud& worldPoints) override { map_.insert(worldPoints); }
+    void insertLaggable(const PointCloud& worldPoints) override
+    {
+        if constexpr (kHasInsertLaggable<Map>)
+            map_.insertLaggable(worldPoints);
+        else
+            map_.insert(worldPoints);
+    }
     void updateRobotPosition(const Eigen::Vector3d& p) override { map_.updateRobotPosition(p); }
     std::shared_ptr<const RegistrationTarget> target() override { return map_.target(); }
     std::size_t size() const override { return map_.size(); }

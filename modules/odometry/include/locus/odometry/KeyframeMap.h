@@ -28,7 +28,7 @@ class KeyframeMap
     LocalMap& map() { return *map_; }
 
    private:
-    void insert(const PointCloud& bodyScan, const Eigen::Isometry3d& T_world_body);
+    void insert(const PointCloud& bodyScan, const Eigen::Isometry3d& T_world_body, bool laggable);
 
     KeyframeParams keyframes_;
     std::unique_ptr<LocalMap> map_;
