@@ -16,8 +16,8 @@ struct ScanStats
     double msPreprocess = 0, msScanToScan = 0, msScanToMap = 0, msMapUpdate = 0, msTotal = 0;
     /// Part of msScanToMap spent getting the map's registration target (wall ms): with the
     /// double-buffered map in deterministic mode, the wait for the background rebuild of the
-    /// keyframe it serves (map.deterministic_lag scans old; 0 when it had finished). The calling thread
-    /// sleeps meanwhile, so this is wall time that cpuMs does not show.
+    /// keyframe it serves (map.deterministic_lag scans old; 0 when it had finished). The calling
+    /// thread sleeps meanwhile, so this is wall time that cpuMs does not show.
     double msMapWait = 0;
     /// CPU time of the calling thread for this scan (ms): robust to a loaded machine, excludes
     /// worker threads (equal to the work with threads = 1, but for the background map rebuild).
