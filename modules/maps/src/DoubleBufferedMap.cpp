@@ -437,9 +437,7 @@ void DoubleBufferedMap::workerLoop()
             refining_ = false;
             cv_.notify_all();
         }
-        lk.unlock();
-        built.reset();
-        lk.lock();
+        built.reset();  // newest_ still holds it: never the last reference
     }
 }
 
