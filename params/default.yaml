@@ -180,6 +180,14 @@ map:                    # paper step 10 (sliding window)
   # 0.041 -> 0.055 %, the row's own spread 0.024-0.058 %). double_buffered only: set it false
   # with another map.type (an error otherwise).
   refine_normals: true
+  # refine_budget (with refine_normals): at most this many map points re-estimated around each
+  # keyframe per point it adds, those whose normal came from the widest neighbourhood (relative
+  # to the map's there) first; 0 = no cap. 1 (issue-14 note, session 16; tuning rows): where
+  # every scan is a keyframe (BALM) the map thread's refinement went 27-41 -> ~8 ms per keyframe
+  # and the scans stopped waiting for it (every 2nd scan max/median ms_total 4.7-6.1 -> 2.3-2.8);
+  # udacity loops 0.080 / 0.064 -> 0.067 / 0.045 %, simulator tuning rows within noise
+  # (tunnel s1 pure lidar 0.465 -> 0.570 %, urban s1 0.342 -> 0.246 %). 2: much the same.
+  refine_budget: 1
   voxel_size: 1.0       # voxel_hash
   voxel_max_points: 20  # voxel_hash
 

@@ -210,6 +210,64 @@ TEST(DoubleBufferedMap, RefineNormalsWithRadiiReplacesOnlyWiderNeighbourhoods)
     }
 }
 
+TEST(DoubleBufferedMap, RefineBudgetReestimatesTheWidestNeighbourhoodsFirst)
+{
+    // The ring of the tests above: its first 15 points came from a 5 m neighbourhood, the other
+    // 15 from a 1 m one; the floor (400 added points, map neighbourhoods < 0.3 m) refines all 30
+    // without a budget. A budget of 14.5 / 400 per added point (15 estimates) re-estimates
+    // exactly the 15 widest; the others keep their normals and radii.
+    const float s10 = float(std::sin(10 * M_PI / 180));
+    const PointCloud floor = floorAroundRing();
+    PointCloud ring = tiltedRing();
+    ring.support.resize(ring.size());
+    for (std::size_t i = 0; i < ring.size(); i++) ring.support[i] = i < 15 ? 5.0f : 1.0f;
+    for (const double budget : {0.0, 14.5 / 400.0})
+    {
+        LocalMapParams p = exactParams("double_buffered");
+        p.refineNormalsK = 20;
+        p.refineBudget = budget;
+        DoubleBufferedMap map(p);
+        map.insert(ring);
+        map.sync();
+        map.insert(floor);
+        map.sync();
+        map.insert(farPoint());  // serves the refine made after the floor's rebuild
+        PointCloud out;
+        map.exportPoints(out);
+        ASSERT_EQ(out.size(), ring.size() + floor.size() + 1);
+        std::size_t wide = 0, narrow = 0, refined = 0;
+        for (std::size_t i = 0; i + 1 < out.size(); i++)
+        {
+            if (std::abs(out.y[i] - 0.05f) > 1e-6f) continue;
+            const bool fromWide = out.x[i] < 0.1f * 15;  // the ring's x: 0.05 + 0.1 i
+            wide += fromWide;
+            narrow += !fromWide;
+            const bool changed = out.nx[i] != s10;
+            refined += changed;
+            if (changed)
+            {
+                EXPECT_NEAR(out.nz[i], 1.0f, 1e-6) << budget << " " << i;
+                EXPECT_LT(out.support[i], 0.3f) << budget << " " << i;
+            }
+            else
+            {
+                EXPECT_EQ(out.support[i], 1.0f) << budget << " " << i;  // only narrow ones wait
+            }
+            if (budget == 0.0 || fromWide)
+            {
+                EXPECT_TRUE(changed) << budget << " " << i;
+            }
+            else
+            {
+                EXPECT_FALSE(changed) << budget << " " << i;
+            }
+        }
+        EXPECT_EQ(wide, 15u);
+        EXPECT_EQ(narrow, 15u);
+        EXPECT_EQ(refined, budget == 0.0 ? 30u : 15u);
+    }
+}
+
 TEST(DoubleBufferedMap, RefineNormalsOfA2DLaserMapStayInThePlane)
 {
     // A 2D laser's map: a circular wall of radius 1 m in z = 0, every normal in the x-y plane.

@@ -123,6 +123,18 @@ TEST(OdometryParams, RefineNormalsTakesTheNormalsNeighbourCount)
     EXPECT_NE(e.find("double_buffered"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, RefineBudgetIsReadAndChecked)
+{
+    EXPECT_EQ(locus::OdometryParams::defaults().map.refineBudget, 0.0);
+    EXPECT_EQ(
+        locus::parseOdometryParams("map: {refine_normals: true, refine_budget: 1.5}\n", "p.yaml")
+            .map.refineBudget,
+        1.5);
+    const std::string e = errorOf("map: {refine_budget: -1}\n");
+    EXPECT_NE(e.find("p.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find("map.refine_budget"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

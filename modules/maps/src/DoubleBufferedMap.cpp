@@ -86,12 +86,14 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     // Around: the fresh points themselves are left out. The Fresh pass estimated them on the same
     // points and tree, so the estimate would be the same, and refine() keeps a normal whose new
     // estimate is not strictly better: skipping them changes no result (a sixth of the
-    // estimates on balm_os0_indoor, where every scan is a keyframe).
-    std::vector<char> isFresh;
+    // estimates on balm_os0_indoor, where every scan is a keyframe). A candidate's priority is
+    // by how much wider its neighbourhood was than the map's at the fresh point beside it
+    // (support / local, the largest over those points; 0: not a candidate, -1: fresh).
+    std::vector<float> priority;
     if (set == RefineSet::Around)
     {
-        isFresh.assign(out.size(), 0);
-        for (const std::uint32_t f : fresh) isFresh[f] = 1;
+        priority.assign(out.size(), 0.0f);
+        for (const std::uint32_t f : fresh) priority[f] = -1.0f;
     }
     for (const std::uint32_t f : fresh)
     {
@@ -107,7 +109,27 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
             continue;
         }
         for (std::size_t j = 0; j < n; j++)
-            if (!isFresh[idx[j]] && wider(idx[j])) which.push_back(idx[j]);
+        {
+            const std::uint32_t i = idx[j];
+            if (priority[i] < 0.0f || !wider(i)) continue;
+            if (priority[i] == 0.0f) which.push_back(i);
+            const float r = withSupport && local > 0.0f ? out.support[i] / local : 1.0f;
+            priority[i] = std::max(priority[i], std::max(r, 1.0f));
+        }
+    }
+    // LocalMapParams::refineBudget: the points whose neighbourhood shrank most first (ties by
+    // index, so the choice depends on the map alone); the others keep their normals until a
+    // later rebuild adds points beside them again.
+    const std::size_t budget = set == RefineSet::Around && p.refineBudget > 0
+                                   ? std::size_t(std::ceil(p.refineBudget * double(fresh.size())))
+                                   : which.size();
+    if (which.size() > budget)
+    {
+        const auto before = [&](std::uint32_t a, std::uint32_t b)
+        { return priority[a] > priority[b] || (priority[a] == priority[b] && a < b); };
+        std::nth_element(which.begin(), which.begin() + std::ptrdiff_t(budget), which.end(),
+                         before);
+        which.resize(budget);
     }
     std::sort(which.begin(), which.end());
     which.erase(std::unique(which.begin(), which.end()), which.end());
@@ -422,8 +444,11 @@ void DoubleBufferedMap::workerLoop()
             // LocalMapParams::refineNormalsK, after the snapshot is served: the normals around
             // its new points are estimated again on a copy, which the next rebuild starts from.
             // Off the scans' path (they wait for rebuilds in deterministic mode: ~14 000 points
-            // per keyframe on a 500 m tunnel, ~30 ms), and deterministic: the worker does one
-            // thing at a time, and the copy depends only on this snapshot.
+            // per keyframe on a 500 m tunnel, ~30 ms, without LocalMapParams::refineBudget), and
+            // deterministic: the worker does one thing at a time, and the copy depends only on
+            // this snapshot. The next rebuild waits for it, so its cost is what a scan waits
+            // for where every scan is a keyframe (balm_os0_indoor every 2nd scan: 27-41 ms per
+            // keyframe on a 27 000-61 000 point map without a budget, ~8 ms with budget 1).
             refining_ = true;
             lk.unlock();
             const double rcpu0 = threadCpuSeconds();

@@ -210,6 +210,7 @@ bool readMap(YamlSection s, LocalMapParams& m)
     m.voxelSize = s.getDouble("voxel_size", m.voxelSize, 0.01, 100.0);
     m.voxelMaxPoints = s.getInt("voxel_max_points", m.voxelMaxPoints, 1, 65535);
     const bool refine = s.getBool("refine_normals", m.refineNormalsK > 0);
+    m.refineBudget = s.getDouble("refine_budget", m.refineBudget, 0.0, 1000.0);
     if (refine && m.type != "double_buffered")
         throw Error(s.where("refine_normals") + ": implemented by type double_buffered only");
     s.finish();

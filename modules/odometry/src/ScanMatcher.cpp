@@ -270,6 +270,14 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
         }
     }
     if (!(bestCost < 2.0)) return;
+    // Coarse to fine: the best hypothesis converges on the subset first (an iteration there
+    // costs about scorePoints / scan size of one on the whole scan), so the whole scan's
+    // registration below starts next to its minimum and needs few iterations.
+    RegistrationParams converge = wide;
+    converge.maxIterations = params_.scanToMap.registration.maxIterations;
+    const RegistrationResult hc = registration_.align(subset_, call.target, pick, converge);
+    if (hc.valid && registration_.score(subset_, call.target, hc.T, wide, 1).cost <= bestCost)
+        pick = hc.T;
     const auto usable = [&](const RegistrationResult& r)
     { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap, call.dt); };
     const double current =

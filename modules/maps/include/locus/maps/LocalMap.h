@@ -59,6 +59,12 @@ struct LocalMapParams
     /// served from the next rebuild on. 0: each point keeps the normal of the scan it came from
     /// (LOCUS 2.0: normals computed once).
     int refineNormalsK = 0;
+    /// double_buffered with refineNormalsK: > 0 caps the map points re-estimated around each
+    /// rebuild's added points at this many per added point, those whose normal came from the
+    /// widest neighbourhood (relative to the map's there) first; the others wait for a later
+    /// rebuild. Bounds the worker's work per keyframe where a map only densifies (a room seen
+    /// again and again). 0: no cap.
+    double refineBudget = 0;
 };
 
 /// Heap bytes held by a map, by purpose (vector capacities and allocator pools, not sizes).
