@@ -96,6 +96,18 @@ TEST(DoubleBufferedMap, DeduplicationKeepsTheFirstPointOfEachVoxel)
     expectExactSearches(map, expect, q);
 }
 
+/// After `map` holds the ring: inserts the floor around it, then the far point, which serves the
+/// refine made after the floor's rebuild; returns the map's points then.
+PointCloud servedAfterFloor(DoubleBufferedMap& map, const PointCloud& floor)
+{
+    map.insert(floor);
+    map.sync();
+    map.insert(farPoint());
+    PointCloud out;
+    map.exportPoints(out);
+    return out;
+}
+
 TEST(DoubleBufferedMap, RefineNormalsReestimatesThemFromTheMapsOwnNeighbourhoods)
 {
     // A first scan sees the floor z = 0 only as one ring (a line of points: no normal of its
@@ -177,11 +189,7 @@ TEST(DoubleBufferedMap, RefineNormalsWithRadiiReplacesOnlyWiderNeighbourhoods)
         map.exportPoints(first);
         ASSERT_TRUE(first.hasSupport());
         EXPECT_EQ(first.support, ring.support);  // a line: nothing refined yet
-        map.insert(floor);
-        map.sync();
-        map.insert(farPoint());  // serves the refine made after the floor's rebuild
-        PointCloud out;
-        map.exportPoints(out);
+        const PointCloud out = servedAfterFloor(map, floor);
         ASSERT_EQ(out.size(), ring.size() + floor.size() + 1);
         ASSERT_TRUE(out.hasSupport());
         EXPECT_TRUE(std::isinf(out.support.back()));  // the far point came without a radius
@@ -229,11 +237,7 @@ TEST(DoubleBufferedMap, RefineBudgetReestimatesTheWidestNeighbourhoodsFirst)
         DoubleBufferedMap map(p);
         map.insert(ring);
         map.sync();
-        map.insert(floor);
-        map.sync();
-        map.insert(farPoint());  // serves the refine made after the floor's rebuild
-        PointCloud out;
-        map.exportPoints(out);
+        const PointCloud out = servedAfterFloor(map, floor);
         ASSERT_EQ(out.size(), ring.size() + floor.size() + 1);
         std::size_t wide = 0, narrow = 0, refined = 0;
         for (std::size_t i = 0; i + 1 < out.size(); i++)
