@@ -131,8 +131,7 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
                          before);
         which.resize(budget);
     }
-    std::sort(which.begin(), which.end());
-    which.erase(std::unique(which.begin(), which.end()), which.end());
+    std::sort(which.begin(), which.end());  // each candidate is listed once (priority above)
     NormalEstimatorParams np;
     np.k = p.refineNormalsK;
     np.tilt_variance = out.hasTilt();

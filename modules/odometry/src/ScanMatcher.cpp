@@ -272,10 +272,9 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
     if (!(bestCost < 2.0)) return;
     // Coarse to fine: the best hypothesis converges on the subset first (an iteration there
     // costs about scorePoints / scan size of one on the whole scan), so the whole scan's
-    // registration below starts next to its minimum and needs few iterations.
-    RegistrationParams converge = wide;
-    converge.maxIterations = params_.scanToMap.registration.maxIterations;
-    const RegistrationResult hc = registration_.align(subset_, call.target, pick, converge);
+    // registration below starts next to its minimum and needs few iterations (`wide` has the
+    // stage's own iteration limit).
+    const RegistrationResult hc = registration_.align(subset_, call.target, pick, wide);
     if (hc.valid && registration_.score(subset_, call.target, hc.T, wide, 1).cost <= bestCost)
         pick = hc.T;
     const auto usable = [&](const RegistrationResult& r)
