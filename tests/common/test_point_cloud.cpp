@@ -101,6 +101,61 @@ TEST(KdTree, MatchesBruteForceNearestNeighbours)
     }
 }
 
+TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
+{
+    // Random points, a 0.1 m grid (many exactly equal distances: the order of ties matters) and
+    // duplicated points (zero distances), queried in the tree's leaf order as NormalEstimator does.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> U(-5, 5);
+    locus::PointCloud c;
+    for (int i = 0; i < 1500; i++) c.push_back(U(rng), U(rng), U(rng));
+    for (int i = 0; i < 10; i++)
+        for (int j = 0; j < 10; j++)
+            for (int l = 0; l < 5; l++)
+                c.push_back(0.1f * float(i), 0.1f * float(j), 0.1f * float(l));
+    for (int i = 0; i < 40; i++)
+        c.push_back(c.x[std::size_t(i)], c.y[std::size_t(i)], c.z[std::size_t(i)]);
+    for (const std::size_t leaf : {std::size_t(3), std::size_t(20)})
+    {
+        locus::KdTree tree(&c, leaf);
+        ASSERT_EQ(tree.leafOrder().size(), c.size());
+        for (const std::size_t k : {std::size_t(1), std::size_t(8), std::size_t(20)})
+        {
+            locus::KnnChain chain;
+            std::vector<std::uint32_t> a(k), b(k);
+            std::vector<float> da(k), db(k);
+            std::size_t tighter = 0;
+            for (const std::uint32_t i : tree.leafOrder())
+            {
+                const float q[3] = {c.x[i], c.y[i], c.z[i]};
+                const float bound2 = chain.bound2(q);
+                const std::size_t na = tree.knn(q, k, a.data(), da.data());
+                const std::size_t nb = tree.knn(q, k, bound2, b.data(), db.data());
+                ASSERT_EQ(na, k);
+                ASSERT_EQ(nb, na);
+                for (std::size_t j = 0; j < k; j++)
+                {
+                    ASSERT_EQ(a[j], b[j]) << "query " << i << " k " << k << " rank " << j;
+                    ASSERT_EQ(da[j], db[j]);
+                }
+                ASSERT_GT(bound2, da[k - 1]);
+                if (std::isfinite(bound2)) tighter++;
+                chain.record(q, nb, k, db.data());
+            }
+            EXPECT_EQ(tighter, c.size() - 1);  // every query but the first had a bound
+        }
+    }
+    // A bound below the k-th distance: only the neighbours inside it, nearest first.
+    locus::KdTree tree(&c);
+    const float q[3] = {2.0f, 2.0f, 2.0f};
+    std::uint32_t idx[20], idx2[20];
+    float d2[20], d22[20];
+    ASSERT_EQ(tree.knn(q, 20, idx, d2), 20u);
+    const std::size_t n = tree.knn(q, 20, d2[9], idx2, d22);
+    ASSERT_EQ(n, 9u);
+    for (std::size_t j = 0; j < n; j++) EXPECT_EQ(idx2[j], idx[j]);
+}
+
 #include <locus/common/ThreadPool.h>
 
 TEST(ThreadPool, CoversEveryIndexOnceForAnyThreadCount)

@@ -95,11 +95,14 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
         priority.assign(out.size(), 0.0f);
         for (const std::uint32_t f : fresh) priority[f] = -1.0f;
     }
+    KnnChain chain;  // the fresh points come in voxel order: each bounds the next one's search
     for (const std::uint32_t f : fresh)
     {
         const float q[3] = {out.x[f], out.y[f], out.z[f]};
-        const std::size_t n = search ? search->knn(q, k, idx.data(), d2.data())
-                                     : own.knn(q, k, idx.data(), d2.data());
+        const float bound2 = chain.bound2(q);
+        const std::size_t n = search ? search->knn(q, k, bound2, idx.data(), d2.data())
+                                     : own.knn(q, k, bound2, idx.data(), d2.data());
+        chain.record(q, n, k, d2.data());
         if (n == 0) continue;
         const float local = std::sqrt(d2[n - 1]);
         const auto wider = [&](std::uint32_t i) { return !withSupport || out.support[i] > local; };

@@ -73,6 +73,15 @@ std::size_t MapSnapshot::knn(const float* q, std::size_t k, std::uint32_t* idx, 
     return rs.size();
 }
 
+std::size_t MapSnapshot::knn(const float* q, std::size_t k, float bound2, std::uint32_t* idx,
+                             float* d2) const
+{
+    if (cloud_.empty() || k == 0) return 0;
+    BoundedKnnResultSet rs(k, idx, d2, bound2);
+    index_->findNeighbors(rs, q, nanoflann::SearchParams());
+    return rs.size();
+}
+
 MapSnapshot::~MapSnapshot() = default;
 
 bool MapSnapshot::nearest(const float* q, float maxDist2, std::uint32_t& idx, float& dist2) const

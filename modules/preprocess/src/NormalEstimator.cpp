@@ -43,13 +43,15 @@ Eigen::Matrix3d covarianceOf(const PointCloud& c, const std::uint32_t* idx, std:
     return cov / double(n);
 }
 
-/// k nearest neighbours of point i, restricted to `radius` when > 0. Returns the count.
+/// k nearest neighbours of point i, restricted to `radius` when > 0. Returns the count. `chain`
+/// (the previous query's answer) bounds the search; it is updated with this one's.
 template <class Search>
 std::size_t neighbours(const PointCloud& c, const Search& tree, std::size_t i, std::size_t k,
-                       double radius, std::uint32_t* idx, float* d2)
+                       double radius, KnnChain& chain, std::uint32_t* idx, float* d2)
 {
     const float q[3] = {c.x[i], c.y[i], c.z[i]};
-    std::size_t n = tree.knn(q, k, idx, d2);
+    std::size_t n = tree.knn(q, k, chain.bound2(q), idx, d2);
+    chain.record(q, n, k, d2);
     if (radius > 0)
     {
         // knn results are sorted by distance: keep the prefix inside the radius.
@@ -86,6 +88,11 @@ class KdTreeSearch final : public NeighbourSearch
     std::size_t knn(const float* q, std::size_t k, std::uint32_t* idx, float* d2) const override
     {
         return t_.knn(q, k, idx, d2);
+    }
+    std::size_t knn(const float* q, std::size_t k, float bound2, std::uint32_t* idx,
+                    float* d2) const override
+    {
+        return t_.knn(q, k, bound2, idx, d2);
     }
 
    private:
@@ -126,7 +133,7 @@ bool NormalEstimator::estimateAt(const PointCloud& cloud, const Search& tree, st
 {
     // PCA of the neighbourhood (class comment); nrm unoriented, tilt and curvature when asked.
     const std::size_t m = neighbours(cloud, tree, i, std::size_t(params_.k), params_.radius,
-                                     w.idx.data(), w.d2.data());
+                                     w.chain, w.idx.data(), w.d2.data());
     if (m < 3) return false;
     support = std::sqrt(w.d2[m - 1]);  // knn results are sorted by distance
     const Eigen::Matrix3d cov = covarianceOf(cloud, w.idx.data(), m);
@@ -180,15 +187,19 @@ void NormalEstimator::compute(PointCloud& cloud, const KdTree& tree,
         curvature_.clear();
     const Eigen::Vector3d vp = viewpoint.cast<double>();
 
-    // Fixed contiguous chunks; each point's result depends only on its own neighbourhood, so the
-    // output is bit-identical for any thread count.
+    // Fixed contiguous chunks of the tree's leaf order (consecutive queries are neighbours, so
+    // each bounds the next one's search: KnnChain); each point's result depends only on its own
+    // neighbourhood, so the output is bit-identical for any thread count and order.
+    const std::vector<std::uint32_t>& order = tree.leafOrder();
+    if (order.size() != n) throw Error("NormalEstimator: the k-d tree does not hold every point");
     pool_->parallelFor(
         n,
         [&](std::size_t begin, std::size_t end)
         {
             PointScratch w(std::size_t(params_.k));  // one small buffer per chunk
-            for (std::size_t i = begin; i < end; i++)
+            for (std::size_t o = begin; o < end; o++)
             {
+                const std::size_t i = order[o];
                 const Eigen::Vector3d toView = vp - cloud.pointd(i);
                 Eigen::Vector3d nrm;
                 float tilt = kMaxTilt, curv = 0.0f, support = 0.0f;
@@ -285,20 +296,21 @@ void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree
     const std::size_t n = cloud.size(), kk = std::size_t(k);
     covs.resize(n);
     ThreadPool pool(threads);
-    pool.parallelFor(n,
-                     [&](std::size_t begin, std::size_t end)
-                     {
-                         std::vector<std::uint32_t> idxBuf(kk);  // one small buffer per chunk
-                         std::vector<float> distBuf(kk);
-                         std::uint32_t* idx = idxBuf.data();
-                         float* d2 = distBuf.data();
-                         for (std::size_t i = begin; i < end; i++)
-                         {
-                             const std::size_t m = neighbours(cloud, tree, i, kk, 0.0, idx, d2);
-                             covs[i] =
-                                 m >= 3 ? covarianceOf(cloud, idx, m) : Eigen::Matrix3d::Identity();
-                         }
-                     });
+    pool.parallelFor(
+        n,
+        [&](std::size_t begin, std::size_t end)
+        {
+            std::vector<std::uint32_t> idxBuf(kk);  // one small buffer per chunk
+            std::vector<float> distBuf(kk);
+            std::uint32_t* idx = idxBuf.data();
+            float* d2 = distBuf.data();
+            KnnChain chain;
+            for (std::size_t i = begin; i < end; i++)
+            {
+                const std::size_t m = neighbours(cloud, tree, i, kk, 0.0, chain, idx, d2);
+                covs[i] = m >= 3 ? covarianceOf(cloud, idx, m) : Eigen::Matrix3d::Identity();
+            }
+        });
 }
 
 }  // namespace locus

@@ -48,6 +48,88 @@ class NearestWithinResultSet
     bool found_ = false;
 };
 
+/// nanoflann result set for the k nearest neighbours when an upper bound on the k-th squared
+/// distance is known before the search (KnnChain): nodes and points beyond it are pruned from the
+/// first node on, where nanoflann's KNNResultSet starts unbounded. When the bound exceeds the k-th
+/// nearest squared distance the answer is KNNResultSet's exactly, order of ties included: every
+/// point of that answer is closer than both bounds, so it is met and inserted as there; only
+/// points that would have been pushed out later are skipped. With a bound that is too small it
+/// returns fewer than k points (the k nearest of those inside it).
+class BoundedKnnResultSet
+{
+   public:
+    using DistanceType = float;
+    using IndexType = std::uint32_t;
+    BoundedKnnResultSet(std::size_t k, std::uint32_t* idx, float* dist2, float bound2)
+        : idx_(idx), d2_(dist2), k_(k)
+    {
+        if (k_ > 0) d2_[k_ - 1] = bound2;
+    }
+    std::size_t size() const { return n_; }
+    bool full() const { return n_ == k_; }
+    float worstDist() const { return d2_[k_ - 1]; }
+    bool addPoint(float d2, std::uint32_t i)
+    {
+        // Insertion from the back; equal distances keep their arrival order (as KNNResultSet).
+        std::size_t j = n_;
+        for (; j > 0 && d2_[j - 1] > d2; --j)
+        {
+            if (j < k_)
+            {
+                d2_[j] = d2_[j - 1];
+                idx_[j] = idx_[j - 1];
+            }
+        }
+        if (j < k_)
+        {
+            d2_[j] = d2;
+            idx_[j] = i;
+        }
+        if (n_ < k_) n_++;
+        return true;
+    }
+
+   private:
+    std::uint32_t* idx_;
+    float* d2_;
+    std::size_t k_;
+    std::size_t n_ = 0;
+};
+
+/// Upper bound on a query's k-th neighbour distance from the previous query's (triangle
+/// inequality: the previous query's k neighbours lie within |q - p| + r_p of q), for queries
+/// made one after another near each other (a tree's leaf order, a map's voxel order). The bound
+/// is widened by 1e-4 relative (far above float rounding), so BoundedKnnResultSet answers exactly
+/// as an unbounded search.
+class KnnChain
+{
+   public:
+    /// Squared bound for query q (+inf before the first full answer).
+    float bound2(const float* q) const
+    {
+        if (!valid_) return std::numeric_limits<float>::infinity();
+        const double dx = double(q[0]) - p_[0], dy = double(q[1]) - p_[1],
+                     dz = double(q[2]) - p_[2];
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz) + r_;
+        return std::nextafter(float(r * r * (1.0 + 1e-4)), std::numeric_limits<float>::infinity());
+    }
+    /// The answer to query q: `found` of k neighbours, squared distances ascending.
+    void record(const float* q, std::size_t found, std::size_t k, const float* dist2)
+    {
+        valid_ = k > 0 && found == k;
+        if (!valid_) return;
+        p_[0] = q[0];
+        p_[1] = q[1];
+        p_[2] = q[2];
+        r_ = std::sqrt(double(dist2[k - 1]));
+    }
+
+   private:
+    double p_[3] = {0, 0, 0};
+    double r_ = 0;
+    bool valid_ = false;
+};
+
 /// k-nearest-neighbour queries over the points of one PointCloud, whatever index serves them (a
 /// KdTree, a map snapshot's own tree): what NormalEstimator::refine needs.
 class NeighbourSearch
@@ -60,6 +142,14 @@ class NeighbourSearch
     /// returns how many were found (<= k).
     virtual std::size_t knn(const float* query, std::size_t k, std::uint32_t* idx,
                             float* dist2) const = 0;
+    /// The same answer given a bound above the k-th squared distance (KnnChain); an index that
+    /// cannot use it searches unbounded.
+    virtual std::size_t knn(const float* query, std::size_t k, float bound2, std::uint32_t* idx,
+                            float* dist2) const
+    {
+        (void)bound2;
+        return knn(query, k, idx, dist2);
+    }
 };
 
 /// nanoflann (1.4 API) k-d tree over the x/y/z arrays of a PointCloud. The cloud must outlive the
@@ -91,6 +181,25 @@ class KdTree
         rs.init(idx, dist2);
         index_->findNeighbors(rs, query, nanoflann::SearchParams());
         return rs.size();
+    }
+
+    /// The same with a bound above the k-th squared distance (BoundedKnnResultSet, KnnChain).
+    std::size_t knn(const float* query, std::size_t k, float bound2, std::uint32_t* idx,
+                    float* dist2) const
+    {
+        if (!valid() || k == 0) return 0;
+        BoundedKnnResultSet rs(k, idx, dist2, bound2);
+        index_->findNeighbors(rs, query, nanoflann::SearchParams());
+        return rs.size();
+    }
+
+    /// The cloud's points in the tree's leaf order (neighbours in space mostly next to each
+    /// other): an order for queries over the tree's own points that keeps a KnnChain's bounds
+    /// tight.
+    const std::vector<std::uint32_t>& leafOrder() const
+    {
+        static const std::vector<std::uint32_t> none;
+        return index_ ? index_->vAcc : none;
     }
 
     /// Nearest neighbour within sqrt(maxDist2); returns false if none.

@@ -44,6 +44,9 @@ class MapSnapshot final : public RegistrationTarget, public NeighbourSearch
     std::size_t knn(const float* q, std::size_t k, std::vector<MapNeighbor>& out) const;
     /// NeighbourSearch: k nearest (sorted by distance) as indices into cloud().
     std::size_t knn(const float* q, std::size_t k, std::uint32_t* idx, float* dist2) const override;
+    /// The same given a bound above the k-th squared distance (KnnChain).
+    std::size_t knn(const float* q, std::size_t k, float bound2, std::uint32_t* idx,
+                    float* dist2) const override;
     const PointCloud* searchedCloud() const override { return &cloud_; }
     /// All points at squared distance < radius^2 (sorted by distance) into out.
     std::size_t radius(const float* q, float radius, std::vector<MapNeighbor>& out) const;

@@ -104,6 +104,7 @@ class NormalEstimator
         explicit PointScratch(std::size_t k) : idx(k), d2(k) {}
         std::vector<std::uint32_t> idx;
         std::vector<float> d2;
+        KnnChain chain;  // the chunk's previous query
     };
     /// PCA normal (unoriented), tilt variance and curvature of point i; false when it has fewer
     /// than 3 neighbours or a degenerate neighbourhood.
