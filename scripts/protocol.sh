@@ -38,6 +38,9 @@
 #     t'_i = t_0 + t_79 - t_(79-i)). A folder of symlinks + times file -> pointclouds2rawlog.
 #     locus-eval --align origin (the first estimated pose on the reference's pose at that stamp).
 #     Target APE RMSE <= 0.05 m (every 2nd scan: <= 0.15 m).
+#   balm_every3_phase{0,1,2}, balm_every4_phase{0,1,2,3}, balm_reversed_every3: every 3rd / 4th
+#     scan / every 3rd in reverse order, the same way; target the every-2nd one, <= 0.15 m (the
+#     issue states none for these rates).
 #   udacity_data1_loop, udacity_data2_loop: udacity_kitti_raw_hdl64 data_1 (22 scans) and
 #     data_2_first50, forward then backward (0..N-1, N-2..0, 0.1 s apart): the run returns to its
 #     start, loop error = |p_end - p_start| / estimated path length. Target <= 0.05 %.
@@ -106,6 +109,16 @@ done
 row balm_every2_phase0 tuning balm2 balm_every2_phase0 "BALM every 2nd scan, 0,2,..,78"
 row balm_every2_phase1 tuning balm2 balm_every2_phase1 "BALM every 2nd scan, 1,3,..,79"
 row balm_reversed tuning balm balm_reversed "BALM scans 79..0"
+# Added in session 17 (issue-14 note): lower scan rates, the every-2nd target. Every 3rd scan
+# (0.67 Hz, turns up to 81 deg) is a tuning form; every 4th (0.5 Hz) and every 3rd reversed were
+# run once, to check the recovery change of that session, and never tuned on.
+for k in 0 1 2; do
+  row balm_every3_phase$k tuning balm2 balm_every3_phase$k "BALM every 3rd scan from $k"
+done
+for k in 0 1 2 3; do
+  row balm_every4_phase$k held-out balm2 balm_every4_phase$k "BALM every 4th scan from $k"
+done
+row balm_reversed_every3 held-out balm2 balm_reversed_every3 "BALM scans 79,76,..,1"
 row udacity_data1_loop tuning loop udacity_data1_loop "udacity data_1 fwd+bwd (22+21)"
 row udacity_data2_loop tuning loop udacity_data2_loop "udacity data_2_first50 fwd+bwd (50+49)"
 for s in velodyne_vlp16 hesai_pandar40p hesai_pandarqt64 hesai_pandarxt32m; do
@@ -182,7 +195,7 @@ balm_input() {
   local idx=("$@") tmp=$dir.tmp
   rm -rf "$tmp"; mkdir -p "$tmp/scans"
   mapfile -t times <"$BALM/times.txt"
-  local reversed=0; [ "$key" = balm_reversed ] && reversed=1
+  local reversed=0; case "$key" in balm_reversed*) reversed=1 ;; esac
   local i=0 n=${#times[@]}
   : >"$tmp/times.txt"; : >"$tmp/gt.tum"
   for j in "${idx[@]}"; do
@@ -242,6 +255,9 @@ make_input() {
     balm_start*) balm_input "$key" $(seq "${key#balm_start}" 79) ;;
     balm_every2_phase0) balm_input "$key" $(seq 0 2 79) ;;
     balm_every2_phase1) balm_input "$key" $(seq 1 2 79) ;;
+    balm_every3_phase[0-2]) balm_input "$key" $(seq "${key#balm_every3_phase}" 3 79) ;;
+    balm_every4_phase[0-3]) balm_input "$key" $(seq "${key#balm_every4_phase}" 4 79) ;;
+    balm_reversed_every3) balm_input "$key" $(seq 79 -3 0) ;;
     balm_reversed) balm_input "$key" $(seq 79 -1 0) ;;
     udacity_data1_loop) loop_input "$key" "$DATA/udacity_kitti_raw_hdl64/data_1" ;;
     udacity_data2_loop) loop_input "$key" "$DATA/udacity_kitti_raw_hdl64/data_2_first50" ;;
