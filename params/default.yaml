@@ -196,8 +196,7 @@ recovery:               # a failed / implausible / inconsistent (innovation) res
   min_inlier_ratio: 0.6       # extra trigger (0 = off): inlier ratio below this
   relative_inlier_drop: 0.75  # extra trigger (0 = off): below this fraction of the recent median
   score_points: 256           # each hypothesis is refined and scored on this many points of the scan
-  hypothesis_iterations: 3    # GICP iterations per hypothesis and round (on those points): after
-                              # each round the best third goes on, until one is left
+  hypothesis_iterations: 3    # GICP iterations per hypothesis (on those points)
   yaw_step_deg: 15.0
   max_yaw_deg: 60.0
   try_identity: true

@@ -111,7 +111,7 @@ row balm_every2_phase1 tuning balm2 balm_every2_phase1 "BALM every 2nd scan, 1,3
 row balm_reversed tuning balm balm_reversed "BALM scans 79..0"
 # Added in session 17 (issue-14 note): lower scan rates, the every-2nd target. Every 3rd scan
 # (0.67 Hz, turns up to 81 deg) is a tuning form; every 4th (0.5 Hz) and every 3rd reversed were
-# run once, to check the recovery change of that session, and never tuned on.
+# run once, to check a recovery change of that session (not kept), and never tuned on.
 for k in 0 1 2; do
   row balm_every3_phase$k tuning balm2 balm_every3_phase$k "BALM every 3rd scan from $k"
 done

@@ -18,13 +18,12 @@ namespace locus::test
 inline Trajectory runSequence(const std::string& dir, const std::string& format,
                               const OdometryParams& params, const std::vector<double>& times = {},
                               std::vector<ScanStats>* stats = nullptr,
-                              std::size_t maxScans = 1000000, std::size_t first = 0,
-                              std::size_t step = 1)
+                              std::size_t maxScans = 1000000)
 {
     LidarOdometry odom(params);
     Trajectory traj;
     const auto files = listScanFiles(dir, format);
-    for (std::size_t i = first, n = 0; i < files.size() && n < maxScans; i += step, n++)
+    for (std::size_t i = 0; i < files.size() && i < maxScans; i++)
     {
         PointCloud c;
         readCloud(files[i], format, c);

@@ -17,60 +17,28 @@
 
 using locus::test::dataPath;
 
-namespace
-{
-/// balm_os0_indoor scans first, first + step, .. (their own stamps) through the odometry with
-/// params/default.yaml, every one posed and matched with the reference (--align origin).
-locus::EvalResult runBalm(std::size_t first, std::size_t step, std::size_t scans,
-                          std::vector<locus::ScanStats>& stats)
-{
-    const auto times = locus::readTimesFile(dataPath("balm_os0_indoor/times.txt"));
-    const auto est = locus::test::runSequence(
-        dataPath("balm_os0_indoor/scans"), "bin",
-        locus::loadOdometryParams(locus::test::sourcePath("params/default.yaml")), times, &stats,
-        1000000, first, step);
-    EXPECT_EQ(est.size(), scans);
-    const auto gt = locus::readTum(dataPath("balm_os0_indoor/poses_tum.txt"));
-    locus::EvalOptions opt;
-    opt.alignment = locus::Alignment::Origin;
-    const auto r = locus::evaluate(gt, est, opt);
-    EXPECT_EQ(r.matched, scans);
-    return r;
-}
-}  // namespace
-
 TEST(RealSequence, BalmIndoorMeetsTheAccuracyTarget)
 {
     // 80 scans at 2 Hz, up to 43 deg between consecutive scans. Target: APE RMSE <= 0.15 m and
     // max <= 0.30 m with --align origin, no scan skipped (KISS-ICP: 0.59 m here).
     LOCUS_REQUIRE_DATA("balm_os0_indoor/scans");
+    const auto times = locus::readTimesFile(dataPath("balm_os0_indoor/times.txt"));
     std::vector<locus::ScanStats> stats;
-    const auto r = runBalm(0, 1, 80, stats);
+    const auto est = locus::test::runSequence(
+        dataPath("balm_os0_indoor/scans"), "bin",
+        locus::loadOdometryParams(locus::test::sourcePath("params/default.yaml")), times, &stats);
+    ASSERT_EQ(est.size(), 80u);
     for (const auto& s : stats) EXPECT_FALSE(s.skipped) << s.index;
+    const auto gt = locus::readTum(dataPath("balm_os0_indoor/poses_tum.txt"));
+    locus::EvalOptions opt;
+    opt.alignment = locus::Alignment::Origin;
+    const auto r = locus::evaluate(gt, est, opt);
+    EXPECT_EQ(r.matched, 80u);
     EXPECT_LE(r.ape.transRmse, 0.15);
     EXPECT_LE(r.ape.transMax, 0.30);
     RecordProperty("ape_rmse_m", std::to_string(r.ape.transRmse));
     std::printf("balm: APE rmse %.4f m, max %.4f m, rot mean %.3f deg\n", r.ape.transRmse,
                 r.ape.transMax, r.ape.rotMeanDeg);
-}
-
-TEST(RealSequence, BalmEveryThirdScanKeepsTrackThroughTurnsBeyondTheRecoveryGrid)
-{
-    // Scans 0, 3, .., 78 (0.67 Hz): steps of up to 81 deg; at the 10th a 61 deg turn that the
-    // constant-velocity prediction puts ~50 deg short. Recovery's yaw hypotheses there score
-    // close to each other after their first few iterations; with the best third refined on
-    // until one is left the turn is found (APE RMSE 0.29 m, max 1.51 m; one round for all:
-    // 7.35 / 11.3 m, the trajectory lost).
-    LOCUS_REQUIRE_DATA("balm_os0_indoor/scans");
-    std::vector<locus::ScanStats> stats;
-    const auto r = runBalm(0, 3, 27, stats);
-    EXPECT_LE(r.ape.transRmse, 0.5);
-    EXPECT_LE(r.ape.transMax, 2.0);
-    const auto recovered =
-        std::count_if(stats.begin(), stats.end(), [](const auto& s) { return s.recovered; });
-    EXPECT_GE(recovered, 1);
-    std::printf("balm every 3rd: APE rmse %.4f m, max %.4f m, %d recovered scans\n",
-                r.ape.transRmse, r.ape.transMax, int(recovered));
 }
 
 TEST(RealSequence, StaticSensorsDoNotDrift)

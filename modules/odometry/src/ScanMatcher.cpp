@@ -255,38 +255,21 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
     }
     RegistrationParams quick = wide;
     quick.maxIterations = rp.hypothesisIterations;
-    // Successive elimination: every hypothesis gets `quick` iterations and a score; the best
-    // third (rounded up) gets `quick` iterations more and a new score, and so on until one is
-    // left. A hypothesis a few degrees from a large true step needs more than `quick` iterations
-    // to show it (BALM every 3rd scan, phase 0: a 61 deg turn; the hypothesis 4 deg from it
-    // scored 0.68 after 3 iterations, behind the identity's 0.63), and spending them on every
-    // hypothesis would cost 3x: here the iterations go where the scores point (the hypotheses'
-    // time on a BALM recovery scan 5.7 -> 8.4 ms; issue-14 note, session 17).
-    hypotheses_.clear();
+    double bestCost = 2.0;
+    Eigen::Isometry3d pick = Eigen::Isometry3d::Identity();
     for (const auto& g : guesses)
     {
         st.hypotheses++;
         const RegistrationResult h = registration_.align(subset_, call.target, g, quick);
         const Eigen::Isometry3d T = h.valid ? h.T : g;
-        hypotheses_.push_back({registration_.score(subset_, call.target, T, wide, 1).cost, T});
-    }
-    const auto better = [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; };
-    for (;;)
-    {
-        // Stable: equal scores keep the order of `guesses` (the prediction first).
-        std::stable_sort(hypotheses_.begin(), hypotheses_.end(), better);
-        hypotheses_.resize((hypotheses_.size() + 2) / 3);
-        if (hypotheses_.size() <= 1) break;
-        for (Hypothesis& h : hypotheses_)
+        const double c = registration_.score(subset_, call.target, T, wide, 1).cost;
+        if (c < bestCost)
         {
-            const RegistrationResult r = registration_.align(subset_, call.target, h.pose, quick);
-            if (r.valid) h.pose = r.T;
-            h.cost = registration_.score(subset_, call.target, h.pose, wide, 1).cost;
+            bestCost = c;
+            pick = T;
         }
     }
-    if (hypotheses_.empty() || !(hypotheses_.front().cost < 2.0)) return;
-    double bestCost = hypotheses_.front().cost;
-    Eigen::Isometry3d pick = hypotheses_.front().pose;
+    if (!(bestCost < 2.0)) return;
     // Coarse to fine: the best hypothesis converges on the subset first (an iteration there
     // costs about scorePoints / scan size of one on the whole scan), so the whole scan's
     // registration below starts next to its minimum and needs few iterations (`wide` has the

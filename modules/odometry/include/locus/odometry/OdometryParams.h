@@ -58,8 +58,7 @@ struct RecoveryParams
     double relativeInlierDrop = 0.75;
     /// Scan points (a stride subset) each hypothesis is refined and scored with.
     int scorePoints = 256;
-    /// GICP iterations of each hypothesis on the subset before it is scored, in every round of
-    /// the elimination (the best third goes on to the next round, until one is left).
+    /// GICP iterations of each hypothesis on the subset before it is scored.
     int hypothesisIterations = 3;
     /// Yaw hypotheses around the prediction: +-step, +-2 step, ... up to maxYaw (deg).
     double yawStepDeg = 15.0;

@@ -9,7 +9,6 @@
 #include <deque>
 #include <memory>
 #include <optional>
-#include <vector>
 
 namespace locus
 {
@@ -82,12 +81,6 @@ class ScanMatcher
     NeighbourhoodCovarianceCache mapCovariances_;  // classic GICP only
     std::deque<double> recentInliers_;             // of accepted scan-to-submap results
     PointCloud subset_;                            // recovery: the scan subset (reused)
-    struct Hypothesis
-    {
-        double cost;  // one association pass on subset_
-        Eigen::Isometry3d pose;
-    };
-    std::vector<Hypothesis> hypotheses_;  // recovery: the ones still in the running (reused)
     bool planar_ = false;
 };
 
