@@ -21,6 +21,12 @@ preprocess:
     tolerance: 0.1
   normals:
     k: 20               # PCA neighbours (paper step 5)
+    # k_2d: k for 2D range scans (planar mode; one point per beam along curves): k = 20 spans 11 %
+    # of a 180-beam scan, rounds corners and tilts grazing walls' normals, and the estimate
+    # sticks in corridors. 4: the 2D protocol (scripts/protocol_2d.sh, issue-16 note, session
+    # 18; Radish intel/aces, 6 starts, with and without odometry, k 3-12): lost translation in
+    # sticking windows without odometry 36/31 m (k 8) -> 10/3 m (k 4), k 3 ~ k 4, k 12 74/69 m.
+    k_2d: 4
     radius: 0.0         # 0 = pure kNN
     # tilt_variance: also each normal's angular variance from its own neighbourhood's noise
     # (PCA perturbation: l_j l3 / (m (l_j - l3)^2), j = 1, 2); a neighbourhood on one lidar ring

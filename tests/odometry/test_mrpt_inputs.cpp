@@ -153,7 +153,9 @@ TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryTracksARealCorridor)
 {
     // ACES (Radish, MRPT's carmen2rawlog): the first 600 scans (2 min) drive ~18 m down a
     // corridor. Without its odometry the planar mode (2D normals, SE(2)) must track it by scan
-    // matching alone; the recorded 90 deg aperture is corrected to the sensor's 180 deg.
+    // matching alone, with the shipped params/radish_2d.yaml (default.yaml with the recorded 90 deg
+    // aperture corrected to the sensor's 180 deg). Session 17's file lost ~13 m of it in scans
+    // 370-570: the estimate stuck to the corridor walls (issue-16 note, session 18).
     LOCUS_REQUIRE_DATA("mrpt_radish_2d/aces.rawlog");
     const auto dir = locus::test::scratchDir("mrpt_planar");
     locus::RawlogReader in(locus::test::dataPath("mrpt_radish_2d/aces.rawlog"));
@@ -175,10 +177,9 @@ TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryTracksARealCorridor)
         }
         out.close();
     }
-    std::ofstream(dir + "/p.yaml") << "preprocess:\n  laser_2d_aperture_deg: 180\n";
-    const auto r =
-        runCmd(locus::test::binPath("locus-odometry") + " --rawlog " + dir +
-               "/noodo.rawlog --params " + dir + "/p.yaml --out-tum " + dir + "/o.tum --quiet");
+    const auto r = runCmd(
+        locus::test::binPath("locus-odometry") + " --rawlog " + dir + "/noodo.rawlog --params " +
+        locus::test::sourcePath("params/radish_2d.yaml") + " --out-tum " + dir + "/o.tum --quiet");
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("scans: 600 processed, 0 skipped"), std::string::npos) << r.out;
     const auto est = locus::readTum(dir + "/o.tum");

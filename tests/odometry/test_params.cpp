@@ -3,6 +3,7 @@
 #include <locus/odometry/OdometryParams.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "locus_test_data.h"
@@ -205,4 +206,93 @@ TEST(OdometryParams, MissingFileIsNamed)
     {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml"), std::string::npos);
     }
+}
+
+TEST(OdometryParams, BaseFileGivesEveryKeyTheFileDoesNotSet)
+{
+    const auto dir = locus::test::scratchDir("params_base");
+    std::filesystem::create_directories(dir + "/sub");
+    std::ofstream(dir + "/base.yaml") << "threads: 2\nscan_to_map:\n  max_iterations: 7\n"
+                                         "  stop_on_cycle: true\npreprocess: {normals: {k: 12}}\n"
+                                         "map: {refine_normals: true}\n";
+    // Relative to the directory of the file that names it, not to the working directory.
+    std::ofstream(dir + "/sub/child.yaml")
+        << "base: ../base.yaml\nscan_to_map:\n  max_iterations: 9\npreprocess: {normals: {k: 8}}\n";
+    const auto p = locus::loadOdometryParams(dir + "/sub/child.yaml");
+    EXPECT_EQ(p.threads, 2);                               // from the base
+    EXPECT_TRUE(p.scanToMap.registration.stopOnCycle);     // from the base
+    EXPECT_EQ(p.scanToMap.registration.maxIterations, 9);  // the child's
+    EXPECT_EQ(p.preprocess.normals.k, 8);                  // the child's
+    EXPECT_EQ(p.map.refineNormalsK, 8);  // the base's refine_normals with the child's k
+    EXPECT_EQ(p.scanToScan.registration.maxIterations, 20);  // neither: the built-in default
+    // A base may have its own base.
+    std::ofstream(dir + "/grandchild.yaml") << "base: sub/child.yaml\nthreads: 3\n";
+    const auto g = locus::loadOdometryParams(dir + "/grandchild.yaml");
+    EXPECT_EQ(g.threads, 3);
+    EXPECT_EQ(g.scanToMap.registration.maxIterations, 9);
+}
+
+TEST(OdometryParams, BaseFileErrorsNameTheFileThatNamesIt)
+{
+    const auto dir = locus::test::scratchDir("params_base_errors");
+    const auto errorLoading = [](const std::string& path) -> std::string
+    {
+        try
+        {
+            locus::loadOdometryParams(path);
+        }
+        catch (const locus::Error& e)
+        {
+            return e.what();
+        }
+        return "";
+    };
+    std::ofstream(dir + "/a.yaml") << "base: b.yaml\n";
+    std::ofstream(dir + "/b.yaml") << "base: a.yaml\n";
+    EXPECT_NE(errorLoading(dir + "/a.yaml").find("cycle of base files"), std::string::npos);
+    std::ofstream(dir + "/missing.yaml") << "base: nothere.yaml\n";
+    const std::string missing = errorLoading(dir + "/missing.yaml");
+    EXPECT_NE(missing.find("missing.yaml: key 'base'"), std::string::npos) << missing;
+    EXPECT_NE(missing.find("nothere.yaml"), std::string::npos) << missing;
+    std::ofstream(dir + "/device.yaml") << "base: /dev/zero\n";  // would never end if read
+    EXPECT_NE(errorLoading(dir + "/device.yaml").find("not a regular file"), std::string::npos);
+    std::ofstream(dir + "/typo.yaml") << "base: b2.yaml\n";
+    std::ofstream(dir + "/b2.yaml") << "scan_to_map: {max_iteration: 3}\n";
+    EXPECT_NE(errorLoading(dir + "/typo.yaml").find("b2.yaml: key 'scan_to_map.max_iteration'"),
+              std::string::npos);
+    // Text has no directory to resolve a base in, and parsing never opens files.
+    EXPECT_NE(errorOf("base: /etc/passwd\n").find("key 'base'"), std::string::npos);
+}
+
+TEST(OdometryParams, NormalsK2dIsReadAndGoesToTheMapRefinement)
+{
+    const auto p = locus::parseOdometryParams(
+        "preprocess: {normals: {k: 12, k_2d: 5}}\nmap: {refine_normals: true}\n", "p.yaml");
+    EXPECT_EQ(p.preprocess.normals.k, 12);
+    EXPECT_EQ(p.preprocess.normals_k_2d, 5);
+    EXPECT_EQ(p.map.refineNormalsK, 12);
+    EXPECT_EQ(p.map.refineNormalsK2d, 5);
+    const auto off = locus::parseOdometryParams("map: {refine_normals: false}\n", "p.yaml");
+    EXPECT_EQ(off.map.refineNormalsK2d, 0);
+    EXPECT_NE(errorOf("preprocess: {normals: {k_2d: 2}}\n").find("preprocess.normals.k_2d"),
+              std::string::npos);
+}
+
+TEST(OdometryParams, Radish2dIsTheDefaultsWithTheLogsOwnSettings)
+{
+    // params/radish_2d.yaml changes only what the Radish logs get wrong (their aperture): every
+    // estimator setting is params/default.yaml's (until session 18 the others were the built-in
+    // ones, and none of default.yaml's estimator changes reached the 2D runs).
+    const auto d = locus::loadOdometryParams(locus::test::sourcePath("params/default.yaml"));
+    const auto r = locus::loadOdometryParams(locus::test::sourcePath("params/radish_2d.yaml"));
+    EXPECT_DOUBLE_EQ(d.preprocess.laser_2d_aperture_deg, 0.0);
+    EXPECT_DOUBLE_EQ(r.preprocess.laser_2d_aperture_deg, 180.0);
+    EXPECT_EQ(r.preprocess.normals.k, d.preprocess.normals.k);
+    EXPECT_EQ(r.preprocess.normals_k_2d, d.preprocess.normals_k_2d);
+    EXPECT_EQ(r.map.refineNormalsK, d.map.refineNormalsK);
+    EXPECT_EQ(r.map.refineNormalsK2d, d.map.refineNormalsK2d);
+    EXPECT_EQ(r.priors.trackingVelocity, d.priors.trackingVelocity);
+    EXPECT_EQ(r.scanToMap.registration.normalTilt, d.scanToMap.registration.normalTilt);
+    EXPECT_DOUBLE_EQ(r.priors.odometryScaleWindow, d.priors.odometryScaleWindow);
+    EXPECT_EQ(r.map.deterministicLag, d.map.deterministicLag);
 }

@@ -195,7 +195,7 @@ TEST(ReliabilityParams, AppRejectsBadParamsBeforeWritingAnything)
     const auto r = locus::test::runOdometryApp(
         "--rawlog x --params " + dir + "/absent.yaml --out-tum " + dir + "/o.tum", dir);
     EXPECT_EQ(r.status, 1);
-    EXPECT_EQ(r.err, "error: " + dir + "/absent.yaml: cannot open parameter file\n");
+    EXPECT_EQ(r.err, "error: " + dir + "/absent.yaml: cannot open parameter file (no such file)\n");
     const auto t = locus::test::runOdometryApp("--rawlog x --params " +
                                                    locus::test::sourcePath("params/default.yaml") +
                                                    " --out-tum " + dir + "/o.tum --threads 0",

@@ -76,9 +76,16 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
                          const NeighbourSearch* search = nullptr)
 {
     if (p.refineNormalsK <= 0 || fresh.empty() || out.size() < 3) return;
+    // A 2D laser's map (NormalEstimatorParams::planar: every normal exactly in the x-y plane) is
+    // refined with the same 2D PCA and the 2D neighbourhood size: the 3D PCA of points in one
+    // plane is that plane's normal. A 3D map has a normal with n_z != 0 among its first points
+    // (the loop ends there).
+    const bool planar =
+        std::all_of(out.nz.begin(), out.nz.end(), [](float v) { return v == 0.0f; });
     KdTree own;
     if (!search) own.build(&out);
-    const std::size_t k = std::size_t(p.refineNormalsK);
+    const std::size_t k =
+        std::size_t(planar && p.refineNormalsK2d > 0 ? p.refineNormalsK2d : p.refineNormalsK);
     std::vector<std::uint32_t> which, idx(k);
     std::vector<float> d2(k);
     which.reserve(fresh.size() * 4);
@@ -136,13 +143,10 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     }
     std::sort(which.begin(), which.end());  // each candidate is listed once (priority above)
     NormalEstimatorParams np;
-    np.k = p.refineNormalsK;
+    np.k = int(k);
     np.tilt_variance = out.hasTilt();
     np.support_radius = out.hasSupport();
-    // A 2D laser's map (NormalEstimatorParams::planar: every normal exactly in the x-y plane) is
-    // refined with the same 2D PCA: the 3D one of points in one plane is that plane's normal.
-    // A 3D map has a normal with n_z != 0 among its first points (the loop ends there).
-    np.planar = std::all_of(out.nz.begin(), out.nz.end(), [](float v) { return v == 0.0f; });
+    np.planar = planar;
     NormalEstimator est(np);
     if (search)
         est.refine(out, *search, which);

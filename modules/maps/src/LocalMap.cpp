@@ -25,6 +25,9 @@ std::unique_ptr<InspectableMap> makeInspectableMap(const LocalMapParams& p)
         if (p.refineNormalsK != 0 && p.refineNormalsK < 3)
             throw Error("LocalMap: refineNormalsK must be 0 (off) or >= 3, got " +
                         std::to_string(p.refineNormalsK));
+        if (p.refineNormalsK2d != 0 && p.refineNormalsK2d < 3)
+            throw Error("LocalMap: refineNormalsK2d must be 0 (refineNormalsK) or >= 3, got " +
+                        std::to_string(p.refineNormalsK2d));
         if (!(p.refineBudget >= 0) || !std::isfinite(p.refineBudget))
             throw Error("LocalMap: refineBudget must be a finite value >= 0");
         return std::make_unique<MapAdapter<DoubleBufferedMap>>(p);

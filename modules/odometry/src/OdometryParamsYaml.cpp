@@ -4,10 +4,13 @@
 #include <locus/common/YamlParams.h>
 #include <locus/odometry/OdometryParams.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 namespace locus
 {
@@ -95,9 +98,10 @@ void readVoxelFilter(YamlSection v, AdaptiveVoxelFilterParams& vf)
     v.finish();
 }
 
-void readNormals(YamlSection n, NormalEstimatorParams& ne)
+void readNormals(YamlSection n, NormalEstimatorParams& ne, int& k2d)
 {
     ne.k = n.getInt("k", ne.k, 3, 200);
+    k2d = n.getInt("k_2d", k2d, 3, 200);
     ne.radius = n.getDouble("radius", ne.radius, 0.0, 100.0);
     ne.tilt_variance = n.getBool("tilt_variance", ne.tilt_variance);
     n.finish();
@@ -112,7 +116,7 @@ void readPreprocess(YamlSection s, ObservationProcessorParams& pp)
     pp.laser_2d_aperture_deg =
         s.getDouble("laser_2d_aperture_deg", pp.laser_2d_aperture_deg, 0.0, 360.0);
     readVoxelFilter(s.section("voxel"), pp.voxel);
-    readNormals(s.section("normals"), pp.normals);
+    readNormals(s.section("normals"), pp.normals, pp.normals_k_2d);
     s.finish();
 }
 
@@ -229,12 +233,13 @@ void readRecovery(YamlSection s, RecoveryParams& r)
     r.hypothesisIterations = s.getInt("hypothesis_iterations", r.hypothesisIterations, 1, 100);
     s.finish();
 }
-}  // namespace
 
-OdometryParams parseOdometryParams(const std::string& text, const std::string& origin)
+/// The keys of `tree` over `p` (every key not in the file keeps p's value): the parse of one file.
+OdometryParams parseOver(OdometryParams p, const mrpt::containers::yaml& tree,
+                         const std::string& origin)
 {
-    OdometryParams p = OdometryParams::defaults();
-    YamlSection top(parseYamlText(text, origin), origin);
+    YamlSection top(tree, origin);
+    top.getString("base", "");  // resolved by the caller (loadOdometryParams)
     p.threads = top.getInt("threads", p.threads, 1, 64);
     p.motionModel = top.getEnum("motion_model", p.motionModel, {"constant_velocity", "none"});
     p.minPoints = top.getInt("min_points", p.minPoints, 6, 10000000);
@@ -252,6 +257,7 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     readRecovery(top.section("recovery"), p.recovery);
     top.finish();
     p.map.refineNormalsK = refineNormals ? p.preprocess.normals.k : 0;
+    p.map.refineNormalsK2d = refineNormals ? p.preprocess.normals_k_2d : 0;
     for (const auto& [stage, name] :
          {std::pair{&p.scanToScan, "scan_to_scan"}, std::pair{&p.scanToMap, "scan_to_map"}})
     {
@@ -268,13 +274,66 @@ OdometryParams parseOdometryParams(const std::string& text, const std::string& o
     return p;
 }
 
-OdometryParams loadOdometryParams(const std::string& path)
+/// `namedBy`: where a base file was named ("" for the file given by the caller).
+std::string readTextFile(const std::string& path, const std::string& namedBy)
 {
+    const std::string who = namedBy.empty() ? path : namedBy + ": '" + path + "'";
+    // A directory or a device (/dev/zero would never end) is not a parameter file.
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error(who + ": cannot open parameter file (" +
+                    (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") +
+                    ")");
     std::ifstream f(path);
-    if (!f) throw Error(path + ": cannot open parameter file");
+    if (!f) throw Error(who + ": cannot open parameter file");
     std::stringstream ss;
     ss << f.rdbuf();
-    return parseOdometryParams(ss.str(), path);
+    return ss.str();
+}
+
+/// loadOdometryParams through the chain of `base` files (`chain`: the files that include this one;
+/// `namedBy`: the key that named this file, for errors).
+OdometryParams loadChain(const std::string& path, std::vector<std::string> chain,
+                         const std::string& namedBy)
+{
+    const std::string text = readTextFile(path, namedBy);
+    const mrpt::containers::yaml tree = parseYamlText(text, path);
+    OdometryParams start = OdometryParams::defaults();
+    YamlSection probe(tree, path);
+    const std::string base = probe.getString("base", "");
+    if (probe.has("base"))
+    {
+        if (base.empty()) throw Error(probe.where("base") + ": must name a parameter file");
+        // Relative to the directory of the file that names it, as an #include.
+        std::filesystem::path b(base);
+        if (b.is_relative()) b = std::filesystem::path(path).parent_path() / b;
+        const std::string resolved = b.lexically_normal().string();
+        chain.push_back(std::filesystem::path(path).lexically_normal().string());
+        if (std::find(chain.begin(), chain.end(), resolved) != chain.end())
+            throw Error(probe.where("base") + ": '" + base +
+                        "' includes this file again (a cycle of base files)");
+        if (chain.size() > 16)
+            throw Error(probe.where("base") + ": more than 16 nested base files");
+        start = loadChain(resolved, chain, probe.where("base"));
+    }
+    return parseOver(start, tree, path);
+}
+}  // namespace
+
+OdometryParams parseOdometryParams(const std::string& text, const std::string& origin)
+{
+    const mrpt::containers::yaml tree = parseYamlText(text, origin);
+    YamlSection probe(tree, origin);
+    if (probe.has("base"))
+        throw Error(probe.where("base") +
+                    ": a base file is resolved only when the parameters are read from a file "
+                    "(loadOdometryParams)");
+    return parseOver(OdometryParams::defaults(), tree, origin);
+}
+
+OdometryParams loadOdometryParams(const std::string& path)
+{
+    return loadChain(path, {}, "");
 }
 
 }  // namespace locus

@@ -263,6 +263,7 @@ ObservationProcessor::ObservationProcessor(const ObservationProcessorParams& par
           [&]
           {
               NormalEstimatorParams p = params.normals;
+              p.k = params.normals_k_2d;
               p.planar = true;
               return p;
           }())

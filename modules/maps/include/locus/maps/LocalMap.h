@@ -59,6 +59,9 @@ struct LocalMapParams
     /// served from the next rebuild on. 0: each point keeps the normal of the scan it came from
     /// (LOCUS 2.0: normals computed once).
     int refineNormalsK = 0;
+    /// refineNormalsK for a 2D laser's map (every normal in the x-y plane; ObservationProcessor-
+    /// Params::normals_k_2d); 0: refineNormalsK.
+    int refineNormalsK2d = 0;
     /// double_buffered with refineNormalsK: > 0 caps the map points re-estimated around each
     /// rebuild's added points at this many per added point, those whose normal came from the
     /// widest neighbourhood (relative to the map's there) first; the others wait for a later

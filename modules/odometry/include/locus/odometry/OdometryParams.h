@@ -112,8 +112,12 @@ struct OdometryParams
 
 /// Reads and validates a YAML parameter file (every key optional; unknown keys, wrong types and
 /// out-of-range values are errors naming "<file>: key 'a.b'" and the allowed range).
+/// A top-level `base: OTHER.yaml` (relative to this file's directory) reads OTHER first: every
+/// key this file does not set keeps OTHER's value (e.g. params/radish_2d.yaml is
+/// params/default.yaml with the Radish logs' own settings). Bases may nest; a cycle is an error.
 OdometryParams loadOdometryParams(const std::string& yamlPath);
-/// The same from YAML text (origin names the source in errors).
+/// The same from YAML text (origin names the source in errors); `base` is an error here (a text
+/// has no directory to resolve it in, and parsing never opens files).
 OdometryParams parseOdometryParams(const std::string& yamlText, const std::string& origin);
 
 }  // namespace locus

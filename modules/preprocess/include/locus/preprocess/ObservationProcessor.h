@@ -20,6 +20,14 @@ struct ObservationProcessorParams
     RangeFilterParams range;
     AdaptiveVoxelFilterParams voxel;
     NormalEstimatorParams normals;
+    /// normals.k for clouds of 2D scanners (NormalEstimatorParams::planar): a 2D scan's points lie
+    /// on curves, one point per beam, and a neighbourhood of k = 20 (the 3D default, ~2.5 point
+    /// spacings around a point of a surface) spans 20 of a 180-beam scan's points, rounding every
+    /// corner and tilting the normals of grazing walls. 4 (2D protocol, issue-16 note, session 18:
+    /// Radish intel and aces from 6 starts each, with and without odometry; k 3-12): the
+    /// translation lost in windows where the estimate sticks (a corridor) goes 36 -> 10 m on intel
+    /// and 31 -> 3 m on aces without odometry against k = 8.
+    int normals_k_2d = 4;
     bool compute_normals = true;  ///< false: the output carries no normals
     /// [deg] > 0: the field of view of CObservation2DRangeScan rays, replacing the recorded
     /// aperture (0: as recorded). MRPT's carmen2rawlog writes 0.5 deg x beams when the CARMEN log
