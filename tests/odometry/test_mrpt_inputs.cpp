@@ -192,3 +192,43 @@ TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryTracksARealCorridor)
     for (const auto& p : est) zmax = std::max(zmax, std::abs(p.T.translation().z()));
     EXPECT_EQ(zmax, 0.0);  // planar: the height never moves
 }
+
+TEST(MrptInputs, TwoDimensionalLaserEnteringUnmappedRoomsKeepsItsHeading)
+{
+    // Radish intel with its wheel odometry (params/radish_2d.yaml): around scan 1250 the robot
+    // enters space the map has not seen, the inlier ratio falls 0.82 -> 0.49 over 8 scans and
+    // starts the recovery, and in a building of right angles the map also matches the scan
+    // turned by 90 deg. Without the prior's veto (a recovered pose must pass the innovation test
+    // that the result in hand passed, ScanMatcher::recover) a 92 deg turn in 0.2 s was accepted
+    // against the wheels' 0.7 deg, and the rest of the run was mapped turned (issue-16 note,
+    // session 18). The wheels' own heading drifts ~10 deg over these 8 s.
+    LOCUS_REQUIRE_DATA("mrpt_radish_2d/intel.rawlog");
+    const auto dir = locus::test::scratchDir("mrpt_planar_intel");
+    const std::size_t n = 1300;
+    std::vector<std::pair<double, double>> odoYaw;  // (stamp, yaw) of each odometry sample
+    {
+        locus::RawlogReader in(locus::test::dataPath("mrpt_radish_2d/intel.rawlog"));
+        mrpt::obs::CObservation::Ptr obs;
+        while (odoYaw.size() < n && in.next(obs))
+            if (const auto od = std::dynamic_pointer_cast<mrpt::obs::CObservationOdometry>(obs))
+                odoYaw.emplace_back(mrpt::Clock::toDouble(od->timestamp), od->odometry.phi());
+    }
+    ASSERT_EQ(odoYaw.size(), n);
+    const auto r = runCmd(locus::test::binPath("locus-odometry") + " --rawlog " +
+                          locus::test::dataPath("mrpt_radish_2d/intel.rawlog") + " --params " +
+                          locus::test::sourcePath("params/radish_2d.yaml") + " --only-first-n " +
+                          std::to_string(n) + " --out-tum " + dir + "/o.tum --quiet");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto est = locus::readTum(dir + "/o.tum");
+    ASSERT_EQ(est.size(), n);
+    const auto yawOf = [](const Eigen::Isometry3d& T)
+    { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); };
+    const auto wrapped = [](double a) { return std::atan2(std::sin(a), std::cos(a)); };
+    const std::size_t a = 1240, b = 1280;
+    ASSERT_NEAR(est[a].t, odoYaw[a].first, 1e-3);  // one odometry sample per scan, same stamp
+    ASSERT_NEAR(est[b].t, odoYaw[b].first, 1e-3);
+    const double turnEst = wrapped(yawOf(est[b].T) - yawOf(est[a].T));
+    const double turnOdo = wrapped(odoYaw[b].second - odoYaw[a].second);
+    EXPECT_LT(std::abs(wrapped(turnEst - turnOdo)), 30.0 * M_PI / 180)
+        << "estimated " << turnEst * 180 / M_PI << " deg, wheels " << turnOdo * 180 / M_PI;
+}

@@ -550,6 +550,9 @@ TEST(Registration, PriorInnovationIsTheMahalanobisDistanceOfTheLidarOnlyStep)
     // lidar-only offset 0.1 m, variance 0.01 + 0.01: d2 = 0.01 / 0.02
     EXPECT_NEAR(in.d2, 0.5, 1e-12);
     EXPECT_TRUE(in.consistent);
+    // The same pose registered without the prior is itself the lidar-only step: 0.05 m,
+    // d2 = 0.0025 / 0.02.
+    EXPECT_NEAR(locus::priorInnovation(r, prior, true).d2, 0.125, 1e-12);
     // 2.5 m of MAP offset is 25 sigma of the prior: inconsistent.
     r.T.translation() = Eigen::Vector3d(0, 0, 2.5);
     in = locus::priorInnovation(r, prior);

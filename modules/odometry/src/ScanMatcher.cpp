@@ -146,8 +146,13 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
     }
     if (params_.recovery.enabled && (!ok || looksWrong(r)))
     {
+        // The prior is confirmed where the test had its full power: the lidar at least as
+        // informative as the prior in every free direction (3 planar, 6 otherwise). A test over
+        // fewer directions leaves the rest of the prior untested (Radish aces with odometry: a
+        // 95 deg turn in 1 s, the wheels one scan late, the result in hand tested in 1 of 3).
+        const bool priorHeld = ok && st.innovationDof == (planar_ ? 3 : 6);
         recover(*active, motionPriorOf(active == &call ? predicted : fallback, active->priorPose),
-                r, st);
+                r, st, priorHeld);
         ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s, call.dt);
     }
     st.s2mIterations = r.iterations;
@@ -221,7 +226,7 @@ bool ScanMatcher::looksWrong(const RegistrationResult& r) const
 }
 
 void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& motion,
-                          RegistrationResult& best, ScanStats& st)
+                          RegistrationResult& best, ScanStats& st, bool priorHeld)
 {
     // Re-initialisation with a bounded budget: yaw offsets around the prediction (fast turns at
     // low scan rates put plain ICP 30-45 deg off) and the identity motion, each refined by a few
@@ -286,6 +291,12 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
     // (a tunnel axis) the recovered pose keeps the prior's value as every other result does.
     if (motion && params_.priors.holdUnobserved) holdUnobservedDirections(fine, *motion);
     if (!usable(fine)) return;
+    // A prior the result in hand agreed with is evidence against a pose it rules out: in a
+    // building of right angles a scan entering unmapped space (its inlier ratio falling) also
+    // matches the map turned by 90 deg (Radish intel with wheel odometry: a 92 deg turn in 0.2 s
+    // against the wheels' 0.7 deg, 40 sigma, accepted by the scores alone, and the rest of the run
+    // mapped turned). Tested as a lidar-only step (`fine` had no prior).
+    if (priorHeld && motion && !priorInnovation(fine, *motion, true).consistent) return;
     // Both measures must prefer it: with a partial sweep (Hesai XT32M) a wrong pose can match more
     // of the subset while the whole scan's registration finds fewer inliers there.
     if (!usable(best) ||

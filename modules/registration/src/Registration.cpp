@@ -657,7 +657,7 @@ std::optional<WhitenedAgainstPrior> whitenedAgainstPrior(const RegistrationResul
 }
 }  // namespace
 
-PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& prior)
+PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& prior, bool lidarOnly)
 {
     PriorInnovation out;
     const auto wp = whitenedAgainstPrior(r, prior);
@@ -669,7 +669,7 @@ PriorInnovation priorInnovation(const RegistrationResult& r, const PosePrior& pr
         const double g = es.eigenvalues()(i);
         if (!(g >= 1.0)) continue;
         const double zi = es.eigenvectors().col(i).dot(wp->z);
-        const double k = 1.0 + 1.0 / g;
+        const double k = lidarOnly ? 1.0 : 1.0 + 1.0 / g;
         out.d2 += k * k * zi * zi / (1.0 + s2 / g);
         out.dof++;
     }

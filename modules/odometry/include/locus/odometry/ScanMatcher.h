@@ -69,8 +69,11 @@ class ScanMatcher
     bool acceptable(const MapCall& call, const RegistrationResult& r,
                     const std::optional<PosePrior>& motion, ScanStats& st) const;
     bool looksWrong(const RegistrationResult& r) const;
+    /// `priorHeld`: the result in hand passed the innovation test (recovery was started by an
+    /// extra trigger, the inlier ratio): the prior is not in doubt, and a recovered pose must
+    /// pass the same test to replace it.
     void recover(const MapCall& call, const std::optional<PosePrior>& motion,
-                 RegistrationResult& best, ScanStats& st);
+                 RegistrationResult& best, ScanStats& st, bool priorHeld);
     int remapDegenerate(const RegistrationResult& r, const Eigen::Isometry3d& priorPose,
                         MapMatch& out) const;
 

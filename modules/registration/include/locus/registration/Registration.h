@@ -230,7 +230,10 @@ struct PriorInnovation
 /// prior-whitened basis where H has eigenvalues g_i, the component i of the innovation x_l - x_p
 /// is (1 + 1/g_i) z_i (z = whitened x - x_p), with variance 1 + s2/g_i (prior plus lidar, s2 the
 /// residual variance): d2 = sum (1 + 1/g_i)^2 z_i^2 / (1 + s2/g_i) over g_i >= 1.
-PriorInnovation priorInnovation(const RegistrationResult& result, const PosePrior& prior);
+/// `lidarOnly`: the result was registered without the prior; its pose is then x_l itself and
+/// d2 = sum z_i^2 / (1 + s2/g_i) over the same directions.
+PriorInnovation priorInnovation(const RegistrationResult& result, const PosePrior& prior,
+                                bool lidarOnly = false);
 
 /// Where the surfaces observe the pose less than the prior does (prior-whitened plane information
 /// below 1), the MAP pose takes the prior's value: the smooth, threshold-free form of solution
