@@ -101,7 +101,7 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
               "s2m_inlier_ratio,condition_number,prior,keyframe,recovered,hypotheses,s2s_rejected,"
               "s2m_rejected,skipped,skip_reason,map_points,lidars,deskewed,degenerate_directions,"
               "cpu_ms,prior_rejected,innovation_d2,innovation_dof,sd_translation,sd_rotation,"
-              "minor_faults,odometry_scale,ms_map_wait");
+              "minor_faults,odometry_scale,ms_map_wait,recovery_vetoed");
     locus::ScanStats s;
     s.index = 12;
     s.stamp = 1630577759.0689471;
@@ -137,10 +137,11 @@ TEST(VizStatsCsv, HeaderAndNumberFormatsAreTheOnesScriptsParse)
     s.minorFaults = 37;
     s.odometryScale = 0.987654321;
     s.msMapWait = 2.71828;
+    s.recoveryVetoed = true;
     EXPECT_EQ(locus::statsCsvRow(s),
               "12,1630577759.068947,18382,3226,0.4770,18.854,7.853,6.785,3.947,0.001,3,4,0.616341,"
               "4.67101e-05,0.9526,4.879,constant_velocity,0,1,3,0,1,0,a  b  c ,4359,2,1,1,17.000,1,"
-              "31.26,5,0.01235,0.0009877,37,0.98765,2.718\n");
+              "31.26,5,0.01235,0.0009877,37,0.98765,2.718,1\n");
 }
 
 TEST(VizStatsCsv, WrittenRowsReadBackEqual)

@@ -296,7 +296,11 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
     // matches the map turned by 90 deg (Radish intel with wheel odometry: a 92 deg turn in 0.2 s
     // against the wheels' 0.7 deg, 40 sigma, accepted by the scores alone, and the rest of the run
     // mapped turned). Tested as a lidar-only step (`fine` had no prior).
-    if (priorHeld && motion && !priorInnovation(fine, *motion, true).consistent) return;
+    if (priorHeld && motion && !priorInnovation(fine, *motion, true).consistent)
+    {
+        st.recoveryVetoed = true;
+        return;
+    }
     // Both measures must prefer it: with a partial sweep (Hesai XT32M) a wrong pose can match more
     // of the subset while the whole scan's registration finds fewer inliers there.
     if (!usable(best) ||

@@ -66,6 +66,7 @@ const Column kColumns[] = {
     {"minor_faults", false, &ScanStats::minorFaults},
     {"odometry_scale", false, &ScanStats::odometryScale, "%.5f"},
     {"ms_map_wait", false, &ScanStats::msMapWait, "%.3f"},
+    {"recovery_vetoed", false, &ScanStats::recoveryVetoed},
 };
 
 template <class T>

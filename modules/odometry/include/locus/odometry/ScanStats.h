@@ -49,6 +49,9 @@ struct ScanStats
     bool keyframe = false;
     bool recovered = false;  ///< the multi-hypothesis recovery replaced the first result
     int hypotheses = 0;      ///< registrations tried by the recovery
+    /// The recovered pose failed the innovation test that the result in hand had passed with its
+    /// full power, and was not used (ScanMatcher::recover).
+    bool recoveryVetoed = false;
     bool s2sRejected = false, s2mRejected = false;  ///< a stage result was over its thresholds
     bool skipped = false;
     std::string skipReason;
