@@ -21,7 +21,7 @@
 # Rows: <log>_<odo|none>_start<k>: `odo` feeds the log's ODOMETRY observations as the motion prior,
 # `none` runs on the log after `rawlog-edit --remove-label ODOMETRY` (scan matching alone).
 # Columns (est = our trajectory, odo = the log's wheel odometry at the same stamps):
-#   under_m / over_m  in windows of 25 scans (5 s at the logs' re-created 0.2 s step) where the
+#   under_m / over_m  in windows of 25 scans (5 s on aces' 0.2 s step, ~7.4 s on intel's) where the
 #                     odometry moves >= 0.5 m: the translation the estimate lost where it moved
 #                     < 0.8x the odometry's distance (sticking in a corridor), and gained where it
 #                     moved > 1.2x. The odometry's own jitter against the scans sets the floor:
