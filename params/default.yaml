@@ -25,7 +25,8 @@ preprocess:
     # of a 180-beam scan, rounds corners and tilts grazing walls' normals, and the estimate
     # sticks in corridors. 4: the 2D protocol (scripts/protocol_2d.sh, issue-16 note, session
     # 18; Radish intel/aces, 6 starts, with and without odometry, k 3-12): lost translation in
-    # sticking windows without odometry 36/31 m (k 8) -> 10/3 m (k 4), k 3 ~ k 4, k 12 74/69 m.
+    # sticking windows without odometry 36/31 m (k 8) -> 10/3 m (k 4), k 3 ~ k 4, k 12 74/69 m;
+    # again with the recovery veto: k 3 / 4 / 5 / 6 -> 10/7, 7/3, 19/7, 26/19 m.
     k_2d: 4
     radius: 0.0         # 0 = pure kNN
     # tilt_variance: also each normal's angular variance from its own neighbourhood's noise
