@@ -120,6 +120,50 @@ TEST(EvalMetrics, YawRotationAboutOrigin)
     EXPECT_NEAR(locus::rotationAngleDeg(se3.alignTransform.R), 10.0, 1e-10);
 }
 
+TEST(EvalMetrics, BodyFrameSplitsAlongTrackHeightAndPitch)
+{
+    // A reference heading along world +y (yaw 90 deg: body x = world y), 1 m per pose. The
+    // estimate over-travels 1 % (world +y), climbs 2 mm per metre (world z) and is pitched by
+    // 1 deg: in the reference's body frame the error at pose k is (0.01 k, 0, 0.002 k) and the
+    // rotation error the rotation vector (0, 1 deg, 0).
+    const int n = 11;
+    const double pitch = deg2rad(1.0);
+    locus::Trajectory gt, est;
+    for (int k = 0; k < n; k++)
+    {
+        const Eigen::Matrix3d R = rotZ(deg2rad(90));
+        gt.push_back(pose(k, Eigen::Vector3d(0, k, 0), R));
+        est.push_back(
+            pose(k, Eigen::Vector3d(0, 1.01 * k, 0.002 * k),
+                 R * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix()));
+    }
+    const auto r = eval(gt, est, Alignment::None);
+    double sumK2 = 0;
+    for (int k = 0; k < n; k++) sumK2 += double(k * k);
+    const double rmsK = std::sqrt(sumK2 / n);  // sqrt(35)
+    EXPECT_NEAR(r.ape.bodyTrans[0].rmse, 0.01 * rmsK, 1e-12);
+    EXPECT_NEAR(r.ape.bodyTrans[0].maxAbs, 0.01 * (n - 1), 1e-12);
+    EXPECT_LT(r.ape.bodyTrans[1].maxAbs, 1e-12);
+    EXPECT_NEAR(r.ape.bodyTrans[2].rmse, 0.002 * rmsK, 1e-12);
+    EXPECT_NEAR(r.ape.bodyTrans[2].maxAbs, 0.002 * (n - 1), 1e-12);
+    // the components make up the APE: rmse^2 summed over the axes is the APE rmse^2
+    EXPECT_NEAR(std::hypot(r.ape.bodyTrans[0].rmse, r.ape.bodyTrans[2].rmse), r.ape.transRmse,
+                1e-12);
+    EXPECT_NEAR(r.ape.bodyRotDeg[1].rmse, 1.0, 1e-9);
+    EXPECT_NEAR(r.ape.bodyRotDeg[1].maxAbs, 1.0, 1e-9);
+    EXPECT_LT(r.ape.bodyRotDeg[0].maxAbs + r.ape.bodyRotDeg[2].maxAbs, 1e-9);
+    // the largest error is the last pose's, 10 m along the reference
+    EXPECT_NEAR(r.ape.maxAtDistance, double(n - 1), 1e-12);
+    EXPECT_NEAR(r.ape.maxBody.x(), 0.01 * (n - 1), 1e-12);
+    EXPECT_NEAR(r.ape.maxBody.y(), 0.0, 1e-12);
+    EXPECT_NEAR(r.ape.maxBody.z(), 0.002 * (n - 1), 1e-12);
+    // a sign: an estimate that falls behind has a negative along-track error
+    auto behind = gt;
+    for (auto& p : behind) p.T.translation() *= 0.98;
+    const auto b = eval(gt, behind, Alignment::None);
+    EXPECT_NEAR(b.ape.maxBody.x(), -0.02 * (n - 1), 1e-12);
+}
+
 TEST(EvalMetrics, AlternatingLateralOffsetGivesRmseD)
 {
     // est_k = gt_k + (-1)^k d * (body y axis of gt_k): every error is exactly d, so RMSE = mean =

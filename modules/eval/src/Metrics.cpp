@@ -1,6 +1,7 @@
 #include <locus/common/Error.h>
 #include <locus/eval/Metrics.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -22,20 +23,44 @@ AbsoluteError computeAbsoluteError(const PosePairs& pairs)
     a.count = pairs.size();
     if (pairs.empty()) return a;
     std::vector<double> err(pairs.size());
+    const std::vector<double> dist = gtPathDistances(pairs);
     double sum = 0, sum2 = 0, rotSum = 0;
+    Eigen::Vector3d body2 = Eigen::Vector3d::Zero(), rot2 = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < pairs.size(); i++)
     {
-        const double e = (pairs[i].gt.T.translation() - pairs[i].est.T.translation()).norm();
+        const Eigen::Matrix3d Rgt = pairs[i].gt.T.linear();
+        const Eigen::Vector3d d = pairs[i].est.T.translation() - pairs[i].gt.T.translation();
+        const double e = d.norm();
         err[i] = e;
         sum += e;
         sum2 += e * e;
+        const Eigen::Vector3d body = Rgt.transpose() * d;
+        if (e > a.transMax || i == 0)
+        {
+            a.maxAtDistance = dist[i];
+            a.maxBody = body;
+        }
         a.transMax = std::max(a.transMax, e);
-        const double r =
-            rotationAngleDeg(pairs[i].gt.T.linear().transpose() * pairs[i].est.T.linear());
+        const Eigen::Matrix3d dR = Rgt.transpose() * pairs[i].est.T.linear();
+        const double r = rotationAngleDeg(dR);
         rotSum += r;
         a.rotMaxDeg = std::max(a.rotMaxDeg, r);
+        const Eigen::AngleAxisd aa(dR);
+        const Eigen::Vector3d rv = aa.axis() * (aa.angle() * 180.0 / M_PI);
+        for (int k = 0; k < 3; k++)
+        {
+            body2(k) += body(k) * body(k);
+            rot2(k) += rv(k) * rv(k);
+            a.bodyTrans[k].maxAbs = std::max(a.bodyTrans[k].maxAbs, std::abs(body(k)));
+            a.bodyRotDeg[k].maxAbs = std::max(a.bodyRotDeg[k].maxAbs, std::abs(rv(k)));
+        }
     }
     const double n = static_cast<double>(pairs.size());
+    for (int k = 0; k < 3; k++)
+    {
+        a.bodyTrans[k].rmse = std::sqrt(body2(k) / n);
+        a.bodyRotDeg[k].rmse = std::sqrt(rot2(k) / n);
+    }
     a.transMean = sum / n;
     a.transRmse = std::sqrt(sum2 / n);
     double var = 0;

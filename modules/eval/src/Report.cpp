@@ -54,7 +54,22 @@ std::string toJson(const EvalResult& r)
       << ", \"mean\": " << num(a.transMean) << ", \"median\": " << num(a.transMedian)
       << ", \"max\": " << num(a.transMax) << ", \"std\": " << num(a.transStd) << "},\n";
     o << "    \"rotation_deg\": {\"mean\": " << num(a.rotMeanDeg)
-      << ", \"max\": " << num(a.rotMaxDeg) << "}},\n";
+      << ", \"max\": " << num(a.rotMaxDeg) << "},\n";
+    // per axis of the reference's body frame (Metrics.h)
+    const auto axes = [&](const AxisError* e)
+    {
+        const char* name[3] = {"x", "y", "z"};
+        for (int k = 0; k < 3; k++)
+            o << (k ? ", " : "") << "\"" << name[k] << "\": {\"rmse\": " << num(e[k].rmse)
+              << ", \"max_abs\": " << num(e[k].maxAbs) << "}";
+    };
+    o << "    \"body_frame\": {\"translation_m\": {";
+    axes(a.bodyTrans);
+    o << "},\n      \"rotation_deg\": {";
+    axes(a.bodyRotDeg);
+    o << "},\n      \"at_max\": {\"distance_m\": " << num(a.maxAtDistance)
+      << ", \"x\": " << num(a.maxBody.x()) << ", \"y\": " << num(a.maxBody.y())
+      << ", \"z\": " << num(a.maxBody.z()) << "}}},\n";
     o << "  \"relative\": [";
     for (std::size_t i = 0; i < r.relative.size(); i++)
     {
@@ -88,6 +103,22 @@ void printTable(std::ostream& os, const EvalResult& r)
        << fmt("%.6f", a.transMax) << "  std " << fmt("%.6f", a.transStd) << "\n";
     os << "APE rotation deg  : mean " << fmt("%.4f", a.rotMeanDeg) << "  max "
        << fmt("%.4f", a.rotMaxDeg) << "\n";
+    // per axis of the reference's body frame (x forward, y left, z up for a base_link)
+    const auto axes = [&](const AxisError* e, const char* f)
+    {
+        const char* name[3] = {"x", "y", "z"};
+        for (int k = 0; k < 3; k++)
+            os << "  " << name[k] << " rmse " << fmt(f, e[k].rmse) << " max "
+               << fmt(f, e[k].maxAbs);
+        os << "\n";
+    };
+    os << "APE body frame m  :";
+    axes(a.bodyTrans, "%.4f");
+    os << "APE body rot deg  :";
+    axes(a.bodyRotDeg, "%.4f");
+    os << "largest APE       : at " << fmt("%.2f", a.maxAtDistance)
+       << " m along the reference, body frame (" << fmt("%.4f", a.maxBody.x()) << ", "
+       << fmt("%.4f", a.maxBody.y()) << ", " << fmt("%.4f", a.maxBody.z()) << ") m\n";
     os << "relative error (segments along ground truth, every start pose):\n";
     os << "  length m  segments  drift %   rotation deg/m\n";
     for (const SegmentError& s : r.relative)

@@ -6,6 +6,12 @@
 
 namespace locus
 {
+/// RMS and largest magnitude of one signed error component.
+struct AxisError
+{
+    double rmse = 0, maxAbs = 0;
+};
+
 /// Absolute pose error over all matched pairs (after alignment).
 struct AbsoluteError
 {
@@ -14,6 +20,16 @@ struct AbsoluteError
     double transRmse = 0, transMean = 0, transMedian = 0, transMax = 0, transStd = 0;
     // Angle of R_gt^T R_est, degrees.
     double rotMeanDeg = 0, rotMaxDeg = 0;
+    /// Where the error is: R_gt^T (t_est - t_gt) per axis of the reference's own body frame (x
+    /// forward, y left, z up for a base_link): along-track drift, cross-track, height.
+    AxisError bodyTrans[3];
+    /// The rotation error R_gt^T R_est as a rotation vector in the same frame, degrees (for small
+    /// errors: roll, pitch and yaw error; a pitch error integrates into height).
+    AxisError bodyRotDeg[3];
+    /// The pair with the largest translation error: its distance along the reference path (m)
+    /// and that error in the reference's body frame.
+    double maxAtDistance = 0;
+    Eigen::Vector3d maxBody = Eigen::Vector3d::Zero();
 };
 
 /// Relative error for one segment length, as in the KITTI odometry benchmark (Geiger et al., CVPR
