@@ -54,7 +54,8 @@ priors:                 # paper step 6: odometry > IMU > constant velocity > non
   use_imu: true
   imu_yaw_only: false
   freshness: 0.4        # s: a source is healthy while its last message is younger than this
-  max_extrapolation: 0.05
+  max_extrapolation: 0.05  # s past a source's newest sample (plus, for a de-skewed scan, the half
+                           # sweep from its stamp to its reference: that odometry may come after it)
   gravity_sigma: 0.0    # rad, scan-to-submap roll/pitch prior from the IMU orientation (0 = off)
   # MAP registration: the predicted motion is a soft Gaussian prior of both stages; the
   # scan-to-submap result must pass an innovation test against it (99.9 % chi-square), else an

@@ -287,6 +287,37 @@ TEST(SensorPriors, ExtrapolationNeedsABaselineAsLongAsTheHorizon)
     EXPECT_FALSE(s.odometryDelta(0.4, 0.56, d));
 }
 
+TEST(SensorPriors, AScanReferenceHalfASweepAheadMayExtrapolateThatHalfSweep)
+{
+    // A single 10 Hz lidar stamped at its sweep start (0.5 s), de-skewed to the sweep's middle
+    // (0.55 s): in a stream ordered by stamps the 50 Hz odometry up to 0.48 s is all there is
+    // when the scan comes. 70 ms past the newest sample is beyond max_extrapolation (0.05 s)...
+    locus::SensorPriors s;
+    for (int k = 0; k <= 24; k++) s.addOdometry(0.02 * k, pose(0.02 * k, 0, 0));  // 1 m/s
+    Eigen::Isometry3d d;
+    EXPECT_FALSE(s.odometryDelta(0.45, 0.55, d));
+    // ... but within it plus the scan's own lead (its reference 50 ms after its stamp): the
+    // constant-velocity extrapolation, from a baseline at least as long as the horizon.
+    ASSERT_TRUE(s.odometryDelta(0.45, 0.55, d, 0.05));
+    EXPECT_NEAR(d.translation().x(), 0.10, 1e-9);
+    EXPECT_NEAR(d.translation().y(), 0.0, 1e-12);
+    // The lead stretches the limit by itself only: 0.05 + 0.05 s past the newest sample.
+    EXPECT_TRUE(s.odometryDelta(0.45, 0.575, d, 0.05));
+    EXPECT_FALSE(s.odometryDelta(0.45, 0.59, d, 0.05));
+    // Through MotionPrior: the odometry source instead of the constant-velocity fallback.
+    locus::MotionPrior prior(locus::SensorPriorParams{}, "constant_velocity");
+    for (int k = 0; k <= 24; k++)
+    {
+        auto o = mrpt::obs::CObservationRobotPose::Create();
+        o->pose.mean = mrpt::poses::CPose3D(0.02 * k, 0, 0, 0, 0, 0);
+        prior.add(*o, 0.02 * k);
+    }
+    EXPECT_EQ(prior.predict(0.45, 0.55).source, locus::PriorSource::None);
+    const locus::MotionPrediction p = prior.predict(0.45, 0.55, 0.05);
+    EXPECT_EQ(p.source, locus::PriorSource::Odometry);
+    EXPECT_NEAR(p.delta.translation().x(), 0.10, 1e-9);
+}
+
 TEST(KeyframeMap, InsertsOnlyKeyframesThatAreAllowed)
 {
     locus::LocalMapParams mp;

@@ -11,6 +11,7 @@
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -316,4 +317,53 @@ TEST(LocusSimulate, BadArgumentsAreOneLineErrors)
         EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
         EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     }
+}
+
+TEST(LocusSimulate, ASingleLidarStampedAtItsSweepStartGetsItsOdometryPrior)
+{
+    // Spot: one VLP-16 at 10 Hz, each sweep stamped at its start, kinematic odometry at 50 Hz.
+    // The stream is ordered by stamps, so when a sweep comes the odometry ends 20 ms before it,
+    // while the de-skewed scan's reference is the sweep's middle, 50 ms after it: 70 ms past the
+    // newest sample. Refused as an extrapolation, the run had fallen back to constant velocity on
+    // every scan (300 m Spot tunnel, seed 7: APE max 1.85 % of distance, pure lidar 0.92 %).
+    const std::string dir = locus::test::scratchDir("sim_spot_odometry");
+    const auto r = locus::test::runCommand(
+        simulateCmd(dir, "s", "--world cave --robot spot --length 8 --seed 7 --speed 1.0"));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto o = locus::test::runCommand(
+        locus::test::binPath("locus-odometry") + " --quiet --params " +
+        locus::test::sourcePath("params/default.yaml") + " --rawlog " + dir + "/s.rawlog" +
+        " --out-tum " + dir + "/est.tum --out-stats " + dir + "/stats.csv");
+    ASSERT_EQ(o.exitCode, 0) << o.output;
+    std::ifstream f(dir + "/stats.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(f, line));
+    std::vector<std::string> header;
+    {
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
+    }
+    const auto col = std::find(header.begin(), header.end(), "prior");
+    ASSERT_NE(col, header.end()) << line;
+    const std::size_t k = std::size_t(col - header.begin());
+    std::map<std::string, int> priors;
+    int rows = 0;
+    while (std::getline(f, line))
+    {
+        std::stringstream ss(line);
+        std::string c;
+        for (std::size_t j = 0; j <= k && std::getline(ss, c, ','); j++)
+        {
+        }
+        priors[c]++;
+        rows++;
+    }
+    ASSERT_GT(rows, 70);  // 8 m at 1 m/s
+    // Every scan after the first (which has no previous one) predicts from the odometry.
+    EXPECT_EQ(priors["odometry"], rows - 1) << "constant_velocity " << priors["constant_velocity"];
+    // and tracks: the run ends within 5 cm of the ground truth's end
+    const auto gt = locus::readTum(dir + "/s.tum");
+    const auto est = locus::readTum(dir + "/est.tum");
+    ASSERT_FALSE(est.empty());
+    EXPECT_LT((est.back().T.translation() - gt.back().T.translation()).norm(), 0.05);
 }

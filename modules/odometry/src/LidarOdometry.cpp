@@ -183,7 +183,11 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
     {
         // Step 6: the motion prior; 7: scan-to-scan GICP seeded with it; 8: scan-to-submap GICP
         // seeded with the scan-to-scan result; 9: keyframe decision and map insertion.
-        const MotionPrediction predicted = prior_.predict(prevStamp_, refStamp);
+        // The reference is half a sweep after the scan's stamp: the odometry of that half sweep
+        // may still be on its way (a stream ordered by stamps delivers it after the scan; a
+        // single 10 Hz lidar stamped at its sweep start never had its odometry prior before).
+        const MotionPrediction predicted =
+            prior_.predict(prevStamp_, refStamp, std::max(0.0, scan.referenceOffset));
         st.prior = toString(predicted.source);
         const Eigen::Isometry3d prevPose = pose_;
         auto ts = Clock::now();

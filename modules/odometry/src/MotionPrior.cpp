@@ -85,12 +85,12 @@ MotionPrediction MotionPrior::predictConstantVelocity(double prevStamp, double s
     return out;
 }
 
-MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
+MotionPrediction MotionPrior::predict(double prevStamp, double stamp, double lead) const
 {
     const double dt = std::abs(stamp - prevStamp);
     MotionPrediction out;
     out.dt = stamp - prevStamp;
-    if (sensors_.odometryDelta(prevStamp, stamp, out.delta))
+    if (sensors_.odometryDelta(prevStamp, stamp, out.delta, lead))
     {
         out.source = PriorSource::Odometry;
         out.rawOdometryTranslation = out.delta.translation();
@@ -104,7 +104,7 @@ MotionPrediction MotionPrior::predict(double prevStamp, double stamp) const
     }
     const MotionPrediction cv = predictConstantVelocity(prevStamp, stamp);
     Eigen::Matrix3d R;
-    if (sensors_.imuRotation(prevStamp, stamp, R))
+    if (sensors_.imuRotation(prevStamp, stamp, R, lead))
     {
         out = cv;
         out.delta.linear() = R;

@@ -42,7 +42,7 @@ bool SensorPriors::imuFresh(double t) const
     return p_.useImu && !imu_.empty() && t - imu_.back().t <= p_.freshness && t >= imu_.front().t;
 }
 
-bool SensorPriors::odometryAt(double t, Eigen::Isometry3d& T) const
+bool SensorPriors::odometryAt(double t, Eigen::Isometry3d& T, double lead) const
 {
     if (odom_.size() < 2 || t < odom_.front().t) return false;
     if (t > odom_.back().t)
@@ -50,7 +50,7 @@ bool SensorPriors::odometryAt(double t, Eigen::Isometry3d& T) const
         // Short extrapolation at constant velocity, over a baseline no shorter than the horizon.
         const auto& b = odom_.back();
         const double horizon = t - b.t;
-        if (horizon > p_.maxExtrapolation) return false;
+        if (horizon > p_.maxExtrapolation + std::max(0.0, lead)) return false;
         std::size_t k = odom_.size() - 1;
         while (k > 0 && b.t - odom_[k - 1].t < horizon) k--;
         if (k == 0) return false;
@@ -77,20 +77,21 @@ bool SensorPriors::odometryAt(double t, Eigen::Isometry3d& T) const
     return true;
 }
 
-bool SensorPriors::odometryDelta(double t0, double t1, Eigen::Isometry3d& delta) const
+bool SensorPriors::odometryDelta(double t0, double t1, Eigen::Isometry3d& delta, double lead) const
 {
     if (!odometryFresh(t1)) return false;
     Eigen::Isometry3d a, b;
-    if (!odometryAt(t0, a) || !odometryAt(t1, b)) return false;
+    if (!odometryAt(t0, a) || !odometryAt(t1, b, lead)) return false;
     delta = a.inverse() * b;
     return true;
 }
 
-bool SensorPriors::integrateGyro(double t0, double t1, Eigen::Matrix3d& R) const
+bool SensorPriors::integrateGyro(double t0, double t1, Eigen::Matrix3d& R, double lead) const
 {
     // Piecewise-constant angular velocity (each sample holds until the next), body frame:
     // R(t + dt) = R(t) Exp(w dt).
-    if (imu_.empty() || t0 < imu_.front().t || t1 > imu_.back().t + p_.maxExtrapolation)
+    if (imu_.empty() || t0 < imu_.front().t ||
+        t1 > imu_.back().t + p_.maxExtrapolation + std::max(0.0, lead))
         return false;
     R.setIdentity();
     const auto first = std::upper_bound(imu_.begin(), imu_.end(), t0,
@@ -143,13 +144,15 @@ bool SensorPriors::upInBody(double t, Eigen::Vector3d& up) const
     return true;
 }
 
-bool SensorPriors::imuRotation(double t0, double t1, Eigen::Matrix3d& R) const
+bool SensorPriors::imuRotation(double t0, double t1, Eigen::Matrix3d& R, double lead) const
 {
     if (!imuFresh(t1)) return false;
     bool ok = false;
     if (imu_.back().hasQ && imu_.front().hasQ)
     {
         // orientation at the stamps, interpolated
+        // Past the newest sample this holds its orientation: without the lead (a held
+        // orientation is not an extrapolation of the turn; the gyro path below is).
         auto at = [&](double t, Eigen::Quaterniond& q)
         {
             if (t < imu_.front().t || t > imu_.back().t + p_.maxExtrapolation) return false;
@@ -168,7 +171,7 @@ bool SensorPriors::imuRotation(double t0, double t1, Eigen::Matrix3d& R) const
         if (ok) R = (q0.conjugate() * q1).toRotationMatrix();
     }
     else
-        ok = integrateGyro(t0, t1, R);
+        ok = integrateGyro(t0, t1, R, lead);
     if (ok && p_.imuYawOnly)
     {
         const double yaw = std::atan2(R(1, 0), R(0, 0));

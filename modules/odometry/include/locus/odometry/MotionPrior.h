@@ -46,8 +46,9 @@ class MotionPrior
     /// `stamp` (s). Returns false for any other observation type.
     bool add(const mrpt::obs::CObservation& obs, double stamp);
 
-    /// The prediction from the best source, with its sigmas (SensorPriorParams).
-    MotionPrediction predict(double prevStamp, double stamp) const;
+    /// The prediction from the best source, with its sigmas (SensorPriorParams). `lead`: how far
+    /// `stamp` lies after the stamp of the observation it is for (SensorPriors::odometryDelta).
+    MotionPrediction predict(double prevStamp, double stamp, double lead = 0) const;
     /// The constant-velocity prediction alone (source None before the first recorded motion): the
     /// fallback when a sensor prior is rejected.
     MotionPrediction predictConstantVelocity(double prevStamp, double stamp) const;

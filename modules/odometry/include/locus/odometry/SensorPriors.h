@@ -93,12 +93,17 @@ class SensorPriors
                 const Eigen::Quaterniond* orientationBody);
 
     /// T_prev_cur from odometry between t0 and t1; false if either stamp cannot be looked up or the
-    /// source is stale at t1. Past the newest sample it extrapolates (at most maxExtrapolation)
-    /// from two samples at least as far apart as the extrapolation horizon: two samples 0.19 ms
-    /// apart extrapolated 33 ms ahead would multiply their jitter by 170.
-    bool odometryDelta(double t0, double t1, Eigen::Isometry3d& delta) const;
-    /// Body rotation R_prev_cur from the IMU (orientation if present, else integrated gyro).
-    bool imuRotation(double t0, double t1, Eigen::Matrix3d& R) const;
+    /// source is stale at t1. Past the newest sample it extrapolates (at most maxExtrapolation +
+    /// lead) from two samples at least as far apart as the extrapolation horizon: two samples
+    /// 0.19 ms apart extrapolated 33 ms ahead would multiply their jitter by 170. `lead`: how far
+    /// t1 lies after the observation that asks (a de-skewed scan's reference, the middle of its
+    /// sweep, is half a sweep after the sweep's stamp, and a stream ordered by stamps delivers
+    /// the odometry of that half sweep after the scan: it is extrapolated, not refused).
+    bool odometryDelta(double t0, double t1, Eigen::Isometry3d& delta, double lead = 0) const;
+    /// Body rotation R_prev_cur from the IMU (orientation if present, else integrated gyro);
+    /// `lead` as for odometryDelta, for the gyro only (its rate is held past the newest sample;
+    /// an orientation held there would miss the turn).
+    bool imuRotation(double t0, double t1, Eigen::Matrix3d& R, double lead = 0) const;
     /// Angular velocity (body frame) of the IMU sample nearest to t, if the IMU is fresh at t: the
     /// de-skew rate over a sweep (samples inside a sweep may arrive after its scan).
     bool angularVelocity(double t, Eigen::Vector3d& w) const;
@@ -125,8 +130,8 @@ class SensorPriors
         bool hasQ;
         Eigen::Quaterniond q;
     };
-    bool odometryAt(double t, Eigen::Isometry3d& T) const;
-    bool integrateGyro(double t0, double t1, Eigen::Matrix3d& R) const;
+    bool odometryAt(double t, Eigen::Isometry3d& T, double lead = 0) const;
+    bool integrateGyro(double t0, double t1, Eigen::Matrix3d& R, double lead = 0) const;
 
     SensorPriorParams p_;
     std::deque<OdomSample> odom_;
