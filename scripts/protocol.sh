@@ -48,7 +48,8 @@
 #     identity (translation). Target <= 5 mm.
 #   sim_<world>_s<seed>_v<speed>[_fl<len>]_{lidar,wheel}: locus-simulate --robot husky (3 VLP-16,
 #     IMU, wheel odometry) --length M; "lidar": the rawlog's IMU and odometry ignored (pure lidar),
-#     "wheel": the odometry and IMU priors as in the params file. _fl<len>: --featureless-length
+#     "wheel": the odometry and IMU priors as in the params file. sim_spot_*: --robot spot (one
+#     VLP-16, kinematic odometry with 2 % slip, no IMU), held-out. _fl<len>: --featureless-length
 #     <len> --feature-length 50, tunnel stretches of <len> m without wall boxes from 50 m on,
 #     50 m with boxes between them. locus-eval --align origin; APE max as
 #     % of the ground-truth distance. Target pure lidar <= 1 %, with wheel odometry <= 0.5 %
@@ -145,13 +146,23 @@ SIMS=(
   "tunnel 201 1.6 60 held-out"
   "tunnel 202 1 40 held-out"
   "cave 203 1.6 0 held-out"
+  # Added 2026-12-24 (session 19), never used for a choice: the other robot of locus-simulate,
+  # Spot (one VLP-16 stamped at its sweep start, kinematic odometry with 2 % slip, no IMU).
+  "tunnel 7 1 0 held-out spot"
+  "cave 7 1 0 held-out spot"
+  "urban 7 1 0 held-out spot"
 )
+sim_key() {  # world seed speed featureless [robot] -> the input key
+  echo "sim_$([ "${5:-husky}" = husky ] || echo "${5}_")${1}_s${2}_v${3}$([ "$4" = 0 ] || echo "_fl$4")"
+}
 for s in "${SIMS[@]}"; do
-  read -r world seed speed fl split <<<"$s"
-  key=sim_${world}_s${seed}_v${speed}$([ "$fl" = 0 ] || echo "_fl$fl")
-  desc="husky $world seed $seed, $speed m/s$([ "$fl" = 0 ] || echo ", featureless ${fl} m")"
+  read -r world seed speed fl split robot <<<"$s"
+  robot=${robot:-husky}
+  key=$(sim_key "$world" "$seed" "$speed" "$fl" "$robot")
+  desc="$robot $world seed $seed, $speed m/s$([ "$fl" = 0 ] || echo ", featureless ${fl} m")"
+  odo="wheel odometry + IMU"; [ "$robot" = spot ] && odo="kinematic odometry"
   row ${key}_lidar "$split" sim_lidar "$key" "$desc, pure lidar"
-  row ${key}_wheel "$split" sim_wheel "$key" "$desc, wheel odometry + IMU"
+  row ${key}_wheel "$split" sim_wheel "$key" "$desc, $odo"
 done
 if [ $QUICK = 1 ]; then
   QUICK_ROWS='^(balm_start50|balm_every2_phase1|udacity_data1_loop|static_velodyne_vlp16|sim_tunnel_s1_v1.25_(lidar|wheel))$'
@@ -235,12 +246,12 @@ static_input() {
     >"$tmp/convert.log" 2>&1 || { cat "$tmp/convert.log" >&2; return 1; }
   rm -rf "$dir"; mv "$tmp" "$dir"
 }
-sim_input() {  # key world seed speed featureless
+sim_input() {  # key world seed speed featureless robot
   local key=$1 dir=$OUT/inputs/$1_L$SIM_LENGTH tmp=$OUT/inputs/$1_L$SIM_LENGTH.tmp
   local fl=()
   [ "$5" = 0 ] || fl=(--featureless-length "$5" --feature-length "$FEATURE_LENGTH")
   rm -rf "$tmp"; mkdir -p "$tmp"
-  "$BIN/locus-simulate" --world "$2" --robot husky --length "$SIM_LENGTH" --seed "$3" --speed "$4" \
+  "$BIN/locus-simulate" --world "$2" --robot "$6" --length "$SIM_LENGTH" --seed "$3" --speed "$4" \
     "${fl[@]}" --quiet --out "$tmp/in.rawlog" --out-gt "$tmp/gt.tum" >"$tmp/simulate.log" 2>&1 ||
     { cat "$tmp/simulate.log" >&2; return 1; }
   rm -rf "$dir"; mv "$tmp" "$dir"
@@ -263,11 +274,12 @@ make_input() {
     udacity_data2_loop) loop_input "$key" "$DATA/udacity_kitti_raw_hdl64/data_2_first50" ;;
     static_*) static_input "$key" "$DATA/nebula_static_vlp16_hesai/${key#static_}" ;;
     sim_*)
-      local s w seed sp fl
+      local s w seed sp fl rb
       for s in "${SIMS[@]}"; do
-        read -r w seed sp fl _ <<<"$s"
-        [ "$key" = "sim_${w}_s${seed}_v${sp}$([ "$fl" = 0 ] || echo "_fl$fl")" ] &&
-          { sim_input "$key" "$w" "$seed" "$sp" "$fl"; return; }
+        read -r w seed sp fl _ rb <<<"$s"
+        rb=${rb:-husky}
+        [ "$key" = "$(sim_key "$w" "$seed" "$sp" "$fl" "$rb")" ] &&
+          { sim_input "$key" "$w" "$seed" "$sp" "$fl" "$rb"; return; }
       done
       echo "unknown simulator input $key" >&2; return 1 ;;
     *) echo "unknown input $key" >&2; return 1 ;;
