@@ -4,6 +4,7 @@
 #include <locus/common/Trajectory.h>
 #include <locus/io/RawlogReader.h>
 #include <locus/simulation/Simulator.h>
+#include <locus/viz/StatsCsv.h>
 #include <mrpt/maps/CColouredPointsMap.h>
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
@@ -335,29 +336,10 @@ TEST(LocusSimulate, ASingleLidarStampedAtItsSweepStartGetsItsOdometryPrior)
         locus::test::sourcePath("params/default.yaml") + " --rawlog " + dir + "/s.rawlog" +
         " --out-tum " + dir + "/est.tum --out-stats " + dir + "/stats.csv");
     ASSERT_EQ(o.exitCode, 0) << o.output;
-    std::ifstream f(dir + "/stats.csv");
-    std::string line;
-    ASSERT_TRUE(std::getline(f, line));
-    std::vector<std::string> header;
-    {
-        std::stringstream ss(line);
-        for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
-    }
-    const auto col = std::find(header.begin(), header.end(), "prior");
-    ASSERT_NE(col, header.end()) << line;
-    const std::size_t k = std::size_t(col - header.begin());
+    const std::vector<locus::ScanStats> stats = locus::readStatsCsv(dir + "/stats.csv");
     std::map<std::string, int> priors;
-    int rows = 0;
-    while (std::getline(f, line))
-    {
-        std::stringstream ss(line);
-        std::string c;
-        for (std::size_t j = 0; j <= k && std::getline(ss, c, ','); j++)
-        {
-        }
-        priors[c]++;
-        rows++;
-    }
+    for (const auto& st : stats) priors[st.prior]++;
+    const int rows = int(stats.size());
     ASSERT_GT(rows, 70);  // 8 m at 1 m/s
     // Every scan after the first (which has no previous one) predicts from the odometry.
     EXPECT_EQ(priors["odometry"], rows - 1) << "constant_velocity " << priors["constant_velocity"];

@@ -187,7 +187,7 @@ ScanStats LidarOdometry::registerScanLocked(const Scan& scan, const Registration
         // may still be on its way (a stream ordered by stamps delivers it after the scan; a
         // single 10 Hz lidar stamped at its sweep start never had its odometry prior before).
         const MotionPrediction predicted =
-            prior_.predict(prevStamp_, refStamp, std::max(0.0, scan.referenceOffset));
+            prior_.predict(prevStamp_, refStamp, scan.referenceOffset);
         st.prior = toString(predicted.source);
         const Eigen::Isometry3d prevPose = pose_;
         auto ts = Clock::now();
