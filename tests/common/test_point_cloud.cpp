@@ -72,6 +72,7 @@ TEST(PointCloud, SupportRadiusTravelsWithTheNormalsAndNeedsThem)
 
 #include <locus/common/KdTree.h>
 
+#include <nanoflann.hpp>
 #include <random>
 
 TEST(KdTree, MatchesBruteForceNearestNeighbours)
@@ -101,6 +102,26 @@ TEST(KdTree, MatchesBruteForceNearestNeighbours)
     }
 }
 
+// nanoflann's own k-d tree and KNNResultSet over a cloud: the reference answer of KdTree::knn
+// (the same tree, built the same way; its own result set).
+struct ReferenceAdaptor
+{
+    const locus::PointCloud* c;
+    std::size_t kdtree_get_point_count() const { return c->size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const
+    {
+        return d == 0 ? c->x[i] : (d == 1 ? c->y[i] : c->z[i]);
+    }
+    template <class B>
+    bool kdtree_get_bbox(B&) const
+    {
+        return false;
+    }
+};
+using ReferenceTree = nanoflann::KDTreeSingleIndexAdaptor<
+    nanoflann::L2_Simple_Adaptor<float, ReferenceAdaptor, float, std::uint32_t>, ReferenceAdaptor,
+    3, std::uint32_t>;
+
 TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
 {
     // Random points, a 0.1 m grid (many exactly equal distances: the order of ties matters) and
@@ -119,6 +140,8 @@ TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
     {
         locus::KdTree tree(&c, leaf);
         ASSERT_EQ(tree.leafOrder().size(), c.size());
+        const ReferenceAdaptor adaptor{&c};
+        ReferenceTree reference(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(leaf));
         for (const std::size_t k : {std::size_t(1), std::size_t(8), std::size_t(20)})
         {
             locus::KnnChain chain;
@@ -129,7 +152,10 @@ TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
             {
                 const float q[3] = {c.x[i], c.y[i], c.z[i]};
                 const float bound2 = chain.bound2(q);
-                const std::size_t na = tree.knn(q, k, a.data(), da.data());
+                nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
+                rs.init(a.data(), da.data());
+                reference.findNeighbors(rs, q, nanoflann::SearchParams());
+                const std::size_t na = rs.size();
                 const std::size_t nb = tree.knn(q, k, bound2, b.data(), db.data());
                 ASSERT_EQ(na, k);
                 ASSERT_EQ(nb, na);
@@ -138,6 +164,12 @@ TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
                     ASSERT_EQ(a[j], b[j]) << "query " << i << " k " << k << " rank " << j;
                     ASSERT_EQ(da[j], db[j]);
                 }
+                // the unbounded query: the same answer
+                std::vector<std::uint32_t> u(k);
+                std::vector<float> du(k);
+                ASSERT_EQ(tree.knn(q, k, u.data(), du.data()), k);
+                ASSERT_EQ(u, a);
+                ASSERT_EQ(du, da);
                 ASSERT_GT(bound2, da[k - 1]);
                 if (std::isfinite(bound2)) tighter++;
                 chain.record(q, nb, k, db.data());

@@ -2,6 +2,7 @@
 #include <locus/maps/MapSnapshot.h>
 
 #include <algorithm>
+#include <limits>
 #include <nanoflann.hpp>
 
 namespace locus
@@ -66,11 +67,8 @@ MapSnapshot::MapSnapshot(PointCloud&& cloud, std::size_t leafMaxSize, const Fini
 
 std::size_t MapSnapshot::knn(const float* q, std::size_t k, std::uint32_t* idx, float* d2) const
 {
-    if (cloud_.empty() || k == 0) return 0;
-    nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
-    rs.init(idx, d2);
-    index_->findNeighbors(rs, q, nanoflann::SearchParams());
-    return rs.size();
+    // unbounded: nanoflann's KNNResultSet answer, ties included (BoundedKnnResultSet)
+    return knn(q, k, std::numeric_limits<float>::infinity(), idx, d2);
 }
 
 std::size_t MapSnapshot::knn(const float* q, std::size_t k, float bound2, std::uint32_t* idx,
@@ -104,10 +102,7 @@ std::size_t MapSnapshot::knn(const float* q, std::size_t k, std::vector<MapNeigh
     thread_local std::vector<float> d2;
     idx.resize(k);
     d2.resize(k);
-    nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
-    rs.init(idx.data(), d2.data());
-    index_->findNeighbors(rs, q, nanoflann::SearchParams());
-    const std::size_t n = rs.size();
+    const std::size_t n = knn(q, k, idx.data(), d2.data());
     out.resize(n);
     for (std::size_t j = 0; j < n; j++)
     {

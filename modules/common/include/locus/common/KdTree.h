@@ -174,13 +174,10 @@ class KdTree
     const PointCloud* cloud() const { return adaptor_.cloud; }
 
     /// k nearest neighbours: fills idx/dist2 (capacity k), returns how many were found (<= k).
+    /// (An unbounded BoundedKnnResultSet: nanoflann's KNNResultSet answer, ties included.)
     std::size_t knn(const float* query, std::size_t k, std::uint32_t* idx, float* dist2) const
     {
-        if (!valid()) return 0;
-        nanoflann::KNNResultSet<float, std::uint32_t> rs(k);
-        rs.init(idx, dist2);
-        index_->findNeighbors(rs, query, nanoflann::SearchParams());
-        return rs.size();
+        return knn(query, k, std::numeric_limits<float>::infinity(), idx, dist2);
     }
 
     /// The same with a bound above the k-th squared distance (BoundedKnnResultSet, KnnChain).
