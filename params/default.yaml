@@ -203,8 +203,17 @@ recovery:               # a failed / implausible / inconsistent (innovation) res
   enabled: true
   min_inlier_ratio: 0.6       # extra trigger (0 = off): inlier ratio below this
   relative_inlier_drop: 0.75  # extra trigger (0 = off): below this fraction of the recent median
+  on_unconverged: false       # extra trigger: scan-to-submap ended at max_iterations unconverged
   score_points: 256           # each hypothesis is refined and scored on this many points of the scan
   hypothesis_iterations: 3    # GICP iterations per hypothesis (on those points)
+  # converged_hypotheses: the best this many (by the score after hypothesis_iterations) converge on
+  # the subset; the lowest cost at its minimum is registered with the whole scan (1: the best by
+  # the score, as before). Session 21 (issue-14 note), with on_unconverged true and 2: BALM every
+  # 3rd scan phase 2 0.28 -> 0.042 m (passes), every 2nd / reversed / starts unchanged, but the
+  # held-out every 4th scan phases 0/2/3 0.73/0.49/5.25 -> 0.63/0.70/5.56 m and the BALM starts'
+  # max/median ms_total 2.95 -> 3.02 (3 also; with scan_to_map.max_iterations 12 the latency holds,
+  # 2.95, and the held-out rows get worse still: 0.80/0.87/6.09 m). Both stay off.
+  converged_hypotheses: 1
   yaw_step_deg: 15.0
   max_yaw_deg: 60.0
   try_identity: true

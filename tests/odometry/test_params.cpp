@@ -136,6 +136,19 @@ TEST(OdometryParams, RefineBudgetIsReadAndChecked)
     EXPECT_NE(e.find("map.refine_budget"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, RecoveryConvergenceKeysAreReadAndChecked)
+{
+    const auto d = locus::OdometryParams::defaults();
+    EXPECT_FALSE(d.recovery.onUnconverged);
+    EXPECT_EQ(d.recovery.convergedHypotheses, 1);
+    const auto p = locus::parseOdometryParams(
+        "recovery: {on_unconverged: true, converged_hypotheses: 2}\n", "p.yaml");
+    EXPECT_TRUE(p.recovery.onUnconverged);
+    EXPECT_EQ(p.recovery.convergedHypotheses, 2);
+    const std::string e = errorOf("recovery: {converged_hypotheses: 0}\n");
+    EXPECT_NE(e.find("key 'recovery.converged_hypotheses'"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

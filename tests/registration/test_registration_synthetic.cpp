@@ -125,6 +125,38 @@ TEST(Registration, IdenticalResultsForOneAndTwoThreads)
     EXPECT_EQ(a.finalCost, b.finalCost);
 }
 
+TEST(Registration, WithoutSummaryTheSamePoseAndNoCovariance)
+{
+    // summarize = false (the recovery hypotheses): the same iterations and pose, with and without
+    // convergence, and none of the summary (cost, inlier ratio, covariance) computed.
+    Scene s;
+    locus::CloudTarget target(s.target);
+    for (int iterations : {2, 50})
+    {
+        RegistrationParams p;
+        p.maxIterations = iterations;
+        p.transformationEpsilon = 1e-7;
+        RegistrationParams bare = p;
+        bare.summarize = false;
+        Registration reg(1);
+        const auto full = reg.align(s.source, target, Eigen::Isometry3d::Identity(), p);
+        const auto r = reg.align(s.source, target, Eigen::Isometry3d::Identity(), bare);
+        ASSERT_TRUE(full.valid);
+        ASSERT_TRUE(r.valid);
+        EXPECT_EQ(r.iterations, full.iterations);
+        EXPECT_EQ(r.converged, full.converged);
+        EXPECT_EQ(r.converged, iterations == 50);
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) EXPECT_EQ(r.T.matrix()(i, j), full.T.matrix()(i, j));
+        EXPECT_GT(full.finalCost, 0.0);
+        EXPECT_GT(full.inlierRatio, 0.9);
+        EXPECT_EQ(r.finalCost, 0.0);
+        EXPECT_EQ(r.inlierRatio, 0.0);
+        EXPECT_TRUE(r.covariance.isIdentity());
+        EXPECT_FALSE(full.covariance.isIdentity());
+    }
+}
+
 TEST(Registration, TunnelIsReportedDegenerate)
 {
     // A long square corridor along x with no features: translation along x is unobservable.

@@ -226,11 +226,13 @@ void readRecovery(YamlSection s, RecoveryParams& r)
     r.enabled = s.getBool("enabled", r.enabled);
     r.minInlierRatio = s.getDouble("min_inlier_ratio", r.minInlierRatio, 0.0, 1.0);
     r.relativeInlierDrop = s.getDouble("relative_inlier_drop", r.relativeInlierDrop, 0.0, 1.0);
+    r.onUnconverged = s.getBool("on_unconverged", r.onUnconverged);
     r.yawStepDeg = s.getDouble("yaw_step_deg", r.yawStepDeg, 0.0, 180.0);
     r.maxYawDeg = s.getDouble("max_yaw_deg", r.maxYawDeg, 0.0, 180.0);
     r.tryIdentity = s.getBool("try_identity", r.tryIdentity);
     r.scorePoints = s.getInt("score_points", r.scorePoints, 16, 1000000);
     r.hypothesisIterations = s.getInt("hypothesis_iterations", r.hypothesisIterations, 1, 100);
+    r.convergedHypotheses = s.getInt("converged_hypotheses", r.convergedHypotheses, 1, 100);
     s.finish();
 }
 

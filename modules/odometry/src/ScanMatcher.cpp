@@ -220,6 +220,7 @@ bool ScanMatcher::looksWrong(const RegistrationResult& r) const
     if (!r.valid) return true;
     const auto& rp = params_.recovery;
     if (rp.minInlierRatio > 0 && r.inlierRatio < rp.minInlierRatio) return true;
+    if (rp.onUnconverged && !r.converged && !r.cycled) return true;
     // against the upper median of the recent ratios (the nearest-rank 50th percentile)
     return rp.relativeInlierDrop > 0 && recentInliers_.size() >= 3 &&
            r.inlierRatio < rp.relativeInlierDrop * percentile(recentInliers_, 0.5);
@@ -258,30 +259,44 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
         subset_.nz.push_back(cloud.nz[i]);
         if (cloud.hasTilt()) subset_.tilt.push_back(cloud.tilt[i]);
     }
-    RegistrationParams quick = wide;
+    // The hypotheses' registrations on the subset are judged by score() alone.
+    RegistrationParams converge = wide;
+    converge.summarize = false;
+    RegistrationParams quick = converge;
     quick.maxIterations = rp.hypothesisIterations;
-    double bestCost = 2.0;
-    Eigen::Isometry3d pick = Eigen::Isometry3d::Identity();
+    scored_.clear();
     for (const auto& g : guesses)
     {
         st.hypotheses++;
         const RegistrationResult h = registration_.align(subset_, call.target, g, quick);
         const Eigen::Isometry3d T = h.valid ? h.T : g;
         const double c = registration_.score(subset_, call.target, T, wide, 1).cost;
-        if (c < bestCost)
+        if (c < 2.0) scored_.push_back({c, T});
+    }
+    if (scored_.empty()) return;
+    // Coarse to fine: the best few hypotheses converge on the subset (an iteration there costs
+    // about scorePoints / scan size of one on the whole scan) and are compared at their minima,
+    // not after the few iterations that ranked them (RecoveryParams::convergedHypotheses; 1 by
+    // default, see params/default.yaml); the winner's whole-scan registration below
+    // starts next to its minimum and needs few iterations (`wide` has the stage's own limit).
+    std::stable_sort(scored_.begin(), scored_.end(),
+                     [](const auto& l, const auto& r) { return l.first < r.first; });
+    Eigen::Isometry3d pick = scored_.front().second;
+    double pickCost = 2.0;
+    const std::size_t converging =
+        std::min(scored_.size(), std::size_t(std::max(1, rp.convergedHypotheses)));
+    for (std::size_t i = 0; i < converging; i++)
+    {
+        const RegistrationResult hc =
+            registration_.align(subset_, call.target, scored_[i].second, converge);
+        if (!hc.valid) continue;
+        const double c = registration_.score(subset_, call.target, hc.T, wide, 1).cost;
+        if (c <= scored_[i].first && c < pickCost)
         {
-            bestCost = c;
-            pick = T;
+            pickCost = c;
+            pick = hc.T;
         }
     }
-    if (!(bestCost < 2.0)) return;
-    // Coarse to fine: the best hypothesis converges on the subset first (an iteration there
-    // costs about scorePoints / scan size of one on the whole scan), so the whole scan's
-    // registration below starts next to its minimum and needs few iterations (`wide` has the
-    // stage's own iteration limit).
-    const RegistrationResult hc = registration_.align(subset_, call.target, pick, wide);
-    if (hc.valid && registration_.score(subset_, call.target, hc.T, wide, 1).cost <= bestCost)
-        pick = hc.T;
     const auto usable = [&](const RegistrationResult& r)
     { return r.valid && plausibleStep(call.prevPose.inverse() * r.T, params_.scanToMap, call.dt); };
     const double current =

@@ -56,10 +56,18 @@ struct RecoveryParams
     double minInlierRatio = 0.6;
     /// ... or below this fraction of the running median of the accepted ones.
     double relativeInlierDrop = 0.75;
+    /// ... or a registration that ended at its iteration limit without converging or cycling:
+    /// its pose is no minimum of the cost, so no estimate to keep unquestioned. Off by default
+    /// (issue-14 note, session 21: with convergedHypotheses 2 it passes BALM every 3rd scan
+    /// phase 2, but the held-out every-4th rows get worse and the BALM latency reaches 3.02x).
+    bool onUnconverged = false;
     /// Scan points (a stride subset) each hypothesis is refined and scored with.
     int scorePoints = 256;
     /// GICP iterations of each hypothesis on the subset before it is scored.
     int hypothesisIterations = 3;
+    /// The best this many hypotheses by that score converge on the subset, and the one with the
+    /// lowest cost at its minimum is registered with the whole scan (1: the best by that score).
+    int convergedHypotheses = 1;
     /// Yaw hypotheses around the prediction: +-step, +-2 step, ... up to maxYaw (deg).
     double yawStepDeg = 15.0;
     double maxYawDeg = 60.0;

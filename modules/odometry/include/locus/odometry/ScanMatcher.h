@@ -84,6 +84,7 @@ class ScanMatcher
     NeighbourhoodCovarianceCache mapCovariances_;  // classic GICP only
     std::deque<double> recentInliers_;             // of accepted scan-to-submap results
     PointCloud subset_;                            // recovery: the scan subset (reused)
+    std::vector<std::pair<double, Eigen::Isometry3d>> scored_;  // recovery: (cost, hypothesis)
     bool planar_ = false;
 };
 

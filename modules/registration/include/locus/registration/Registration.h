@@ -91,6 +91,12 @@ struct RegistrationParams
     /// (its roll and pitch dropped, its z kept) and z, roll and pitch have no information and
     /// zero covariance in the result. For 2D lasers and robots on a flat floor.
     bool planar = false;
+    /// Cost, inlier ratio, Hessian, degeneracy and covariance at the solution (RegistrationResult).
+    /// Off: only T, iterations, converged, cycled, and valid / correspondences / meanDistance as
+    /// of the last association are set, and the solution is not associated once more: a caller
+    /// that scores T itself (the odometry's recovery hypotheses) does not pay for an association
+    /// and a summary it throws away.
+    bool summarize = true;
 };
 
 /// Soft motion prior (maximum a posteriori instead of pure registration): adds
