@@ -848,14 +848,14 @@ RegistrationResult Registration::align(const RegistrationSource& source,
     }
     res.T = T;
     res.cycled = cycled;
-    // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
-    // was below transformation_epsilon, so the correspondences of the last iteration (found one
-    // step earlier) are kept instead of searching again; otherwise associate at the final pose.
     if (!p.summarize)
     {
         res.elapsedMs = elapsedMsSince(t0);
         return res;
     }
+    // Cost, Hessian, degeneracy and covariance at the solution. After convergence the last step
+    // was below transformation_epsilon, so the correspondences of the last iteration (found one
+    // step earlier) are kept instead of searching again; otherwise associate at the final pose.
     if (res.valid && !res.converged && !impl_->associate(in, T, true, pool_, res))
         res.valid = false;
     if (res.valid) impl_->summarize(in, priors, res);
