@@ -177,6 +177,10 @@ map:                    # paper step 10 (sliding window)
   kd_leaf_max_size: 10  # double_buffered
   ikd_delete_ratio: 0.5 # ikd_tree (alpha_del)
   ikd_balance_ratio: 0.6  # ikd_tree (alpha_bal)
+  # ikd_tree: subtrees of at least this many live points are rebuilt on a worker thread (the
+  # ikd-tree paper's parallel rebuild), put in place at the next map modification; 0 = every
+  # rebuild on the odometry's thread. Trajectories do not depend on the worker's timing.
+  ikd_background_rebuild_size: 1500
   # refine_normals (double_buffered): the normals of the added points, and after the snapshot is
   # served those of their preprocess.normals.k nearest map points, are estimated again from the
   # map's own neighbourhoods; a new estimate is kept only where it is better determined (smaller

@@ -7,8 +7,10 @@
 // one query per scan point, as in registration) runs against the map. Every map run is a forked
 // child process, so its RSS is its own. Printed: the Table II analogue (memory and CPU relative to
 // an unbounded map, time per insert / delete / k-NN call), RSS and map memory vs distance with the
-// slope after the window is full, and the double-buffered map's k-NN batch time while rebuilds run
-// (p99 vs median). Bad input: one line "error: ..." on stderr, exit 1.
+// slope after the window is full, the double-buffered map's k-NN batch time while rebuilds run
+// (p99 vs median), and the ikd-tree's time per keyframe on the calling thread with its large
+// rebuilds there and on the worker (median / p99 / max; map.ikd_background_rebuild_size). Bad
+// input: one line "error: ..." on stderr, exit 1.
 #include <locus/common/CommandLine.h>
 #include <locus/common/Error.h>
 #include <locus/common/Statistics.h>
@@ -16,6 +18,7 @@
 #include <locus/io/ScanReaders.h>
 #include <locus/io/SequenceFiles.h>
 #include <locus/maps/DoubleBufferedMap.h>
+#include <locus/maps/IncrementalKdTreeMap.h>
 #include <locus/maps/MapAdapter.h>
 #include <locus/maps/MapInspection.h>
 #include <locus/odometry/LidarOdometry.h>
@@ -389,6 +392,47 @@ LatencyResult runLatency(const World& world0, const LocalMapParams& base)
     return r;
 }
 
+/// ikd_tree, the calling thread's time per keyframe (updateRobotPosition + insert, where its
+/// rebuilds run unless they go to the worker), the whole process's CPU, and a k-NN checksum of
+/// the final map (the same live set answers the same, whichever thread rebuilt).
+struct IkdLatencyResult
+{
+    std::vector<double> wallMs, cpuMs;
+    double processCpuS = 0, knnChecksum = 0;
+    std::size_t rebuilds = 0, background = 0, points = 0;
+};
+IkdLatencyResult runIkdLatency(const World& world0, const LocalMapParams& p, double lengthM)
+{
+    locus::IncrementalKdTreeMap map(p);
+    const auto path = makePath(world0, lengthM, 2.0);
+    std::mt19937 rng(44);
+    PointCloud world;
+    IkdLatencyResult r;
+    const double cpu0 = locus::processCpuMs();
+    for (std::size_t i = 0; i < path.size(); i++)
+    {
+        world0.sampleScan(path[i].t, 50.0, rng, world);
+        const double c0 = locus::threadCpuMs();
+        const auto w0 = Clock::now();
+        map.updateRobotPosition(path[i].t);
+        map.insert(world);
+        r.wallMs.push_back(locus::msSince(w0));
+        r.cpuMs.push_back(locus::threadCpuMs() - c0);
+    }
+    map.sync();
+    r.processCpuS = (locus::processCpuMs() - cpu0) / 1e3;
+    r.rebuilds = map.tree().rebuilds();
+    r.background = map.tree().backgroundRebuilds();
+    r.points = map.size();
+    std::vector<locus::MapNeighbor> nn;
+    for (std::size_t i = 0; i < world.size(); i += 7)
+    {
+        map.knn(Eigen::Vector3f(world.x[i], world.y[i], world.z[i]), 5, nn);
+        for (const auto& m : nn) r.knnChecksum += double(m.dist2);
+    }
+    return r;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Child processes: results come back as text over a pipe.
 
@@ -429,6 +473,27 @@ std::string serialize(const LatencyResult& r)
     for (std::size_t i = 0; i < r.wallMs.size(); i++)
         o << ' ' << r.wallMs[i] << ' ' << r.cpuMs[i] << ' ' << int(r.overlapped[i]);
     return o.str();
+}
+std::string serialize(const IkdLatencyResult& r)
+{
+    std::ostringstream o;
+    o.precision(17);
+    o << r.processCpuS << ' ' << r.knnChecksum << ' ' << r.rebuilds << ' ' << r.background << ' '
+      << r.points << ' ' << r.wallMs.size();
+    for (std::size_t i = 0; i < r.wallMs.size(); i++) o << ' ' << r.wallMs[i] << ' ' << r.cpuMs[i];
+    return o.str();
+}
+IkdLatencyResult deserializeIkd(const std::string& text)
+{
+    std::istringstream in(text);
+    IkdLatencyResult r;
+    std::size_t n = 0;
+    in >> r.processCpuS >> r.knnChecksum >> r.rebuilds >> r.background >> r.points >> n;
+    r.wallMs.resize(n);
+    r.cpuMs.resize(n);
+    for (std::size_t i = 0; i < n && in; i++) in >> r.wallMs[i] >> r.cpuMs[i];
+    if (!in) throw locus::Error("bench: bad ikd latency result from the child process");
+    return r;
 }
 LatencyResult deserializeLatency(const std::string& text)
 {
@@ -745,8 +810,9 @@ int run(int argc, char** argv)
                              "also run the odometry with each map type on balm_os0_indoor", cmd);
     TCLAP::ValueArg<std::string> paramsArg("", "params", "odometry parameters for --odometry",
                                            false, LOCUS_BENCH_DEFAULT_PARAMS, "P.yaml", cmd);
-    TCLAP::SwitchArg latencyArg("", "latency-only",
-                                "only the double-buffered k-NN latency during rebuilds", cmd);
+    TCLAP::SwitchArg latencyArg(
+        "", "latency-only", "only the latency sections (double-buffered k-NN, ikd-tree updates)",
+        cmd);
     locus::OneLineErrorOutput out("locus-bench-maps --quick --csv maps.csv");
     cmd.setOutput(&out);
     if (!cmd.parse(argc, argv)) return out.failed ? 1 : 0;
@@ -825,6 +891,35 @@ int run(int argc, char** argv)
     std::printf(
         "(wall includes preemption by other processes on a shared machine; thread CPU is "
         "the search work itself)\n");
+
+    // ---- ikd_tree: rebuilds on the calling thread vs the worker ----
+    {
+        const double ikdM = quickArg.getValue() ? 300.0 : 1000.0;
+        std::printf(
+            "\n== ikd_tree (leaf 0.1): the calling thread's time per keyframe (updateRobotPosition "
+            "+ insert of one 3000-point scan, keyframe every 2 m, %.1f km), rebuilds of subtrees "
+            ">= N live points on a worker (N = 0: all on the calling thread) ==\n",
+            ikdM / 1000);
+        std::printf("%-10s %9s %9s %9s %9s %9s %9s %8s %8s %8s %9s  %s\n", "N", "wall med",
+                    "wall p99", "wall max", "cpu med", "cpu p99", "cpu max", "proc s", "rebuilds",
+                    "on wrkr", "points", "k-NN checksum of the final map");
+        for (const int n : {0, 1500, 0, 1500})  // twice, interleaved: timings are noisy here
+        {
+            LocalMapParams p = mapParams("ikd_tree", 0.1, window);
+            p.ikdBackgroundRebuildSize = n;
+            const IkdLatencyResult r =
+                deserializeIkd(inChild([&] { return serialize(runIkdLatency(world, p, ikdM)); }));
+            const auto pc = [](const std::vector<double>& v, double q)
+            { return locus::percentile(v, q); };
+            std::printf("%-10d %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.2f %8zu %8zu %9zu  %.9g\n", n,
+                        pc(r.wallMs, 0.5), pc(r.wallMs, 0.99), pc(r.wallMs, 1.0), pc(r.cpuMs, 0.5),
+                        pc(r.cpuMs, 0.99), pc(r.cpuMs, 1.0), r.processCpuS, r.rebuilds,
+                        r.background, r.points, r.knnChecksum);
+        }
+        std::printf(
+            "(ms; cpu: the calling thread's CPU time; proc s: the whole process's CPU incl. the "
+            "worker; the same live set gives the same checksum)\n");
+    }
 
     if (odomArg.getValue())
     {

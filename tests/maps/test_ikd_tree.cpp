@@ -3,8 +3,10 @@
 #include <locus/common/Error.h>
 #include <locus/maps/IncrementalKdTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 #include "maps_test_util.h"
 
@@ -131,6 +133,121 @@ TEST(IncrementalKdTree, OnTreeDownsamplingKeepsPointNearestVoxelCentre)
     t.exportPoints(out);
     EXPECT_EQ(sortedPoints(out), expect);
     EXPECT_TRUE(t.checkInvariants());
+}
+
+/// The same operations on a tree that rebuilds everything on the calling thread and on one that
+/// hands subtrees of >= 150 live points to the worker (settled every few rounds, as the map
+/// settles at its next modification): same live set, the same exact answers before and after
+/// each settle, and the invariants hold throughout.
+TEST(IncrementalKdTreeThread, BackgroundRebuildsKeepTheLiveSetAndTheAnswers)
+{
+    IncrementalKdTree::Params sp;
+    sp.downsampleLeaf = 0.3;
+    IncrementalKdTree::Params bp = sp;
+    bp.backgroundRebuildSize = 150;
+    IncrementalKdTree sync(sp), bg(bp);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-15, 15);
+    const auto sameAnswers = [&](const char* when, int round)
+    {
+        ASSERT_EQ(sync.size(), bg.size()) << when << ", round " << round;
+        ASSERT_TRUE(bg.checkInvariants()) << when << ", round " << round;
+        std::vector<MapNeighbor> a, b;
+        for (int q = 0; q < 200; q++)
+        {
+            const float p[3] = {u(rng), u(rng), u(rng)};
+            std::uint32_t ia = 0, ib = 0;
+            float da = 0, db = 0;
+            const bool fa = sync.nearest(p, 4.0f, ia, da), fb = bg.nearest(p, 4.0f, ib, db);
+            ASSERT_EQ(fa, fb) << when << ", round " << round;
+            if (fa)
+            {
+                ASSERT_EQ(da, db) << when << ", round " << round;
+                for (int k = 0; k < 3; k++)
+                {
+                    ASSERT_EQ(sync.point(ia)[k], bg.point(ib)[k]);
+                    ASSERT_EQ(sync.normal(ia)[k], bg.normal(ib)[k]);
+                }
+            }
+            sync.knn(p, 5, a);
+            bg.knn(p, 5, b);
+            ASSERT_EQ(a.size(), b.size());
+            for (std::size_t k = 0; k < a.size(); k++) ASSERT_EQ(a[k].dist2, b[k].dist2);
+        }
+    };
+    bool sawPending = false;
+    for (int round = 0; round < 40; round++)
+    {
+        // Sorted runs (a scan's order) unbalance the tree; the sliding box deletes a slab.
+        PointCloud c = randomCloud(400, rng, Eigen::Vector3f(0.5f * float(round), 0, 0), 10.0f);
+        std::vector<std::size_t> order(c.size());
+        for (std::size_t i = 0; i < order.size(); i++) order[i] = i;
+        std::sort(order.begin(), order.end(),
+                  [&](std::size_t l, std::size_t r) { return c.x[l] < c.x[r]; });
+        for (const std::size_t i : order)
+        {
+            const float p[3] = {c.x[i], c.y[i], c.z[i]};
+            const float n[3] = {c.nx[i], c.ny[i], c.nz[i]};
+            ASSERT_EQ(sync.insert(p, n, 0.01f), bg.insert(p, n, 0.01f));
+        }
+        sawPending = sawPending || bg.rebuildPending();
+        const Eigen::Vector3d lo(0.5 * round - 8, -30, -30);
+        ASSERT_EQ(sync.removeOutside(Eigen::AlignedBox3d(lo, lo + Eigen::Vector3d(40, 60, 60))),
+                  bg.removeOutside(Eigen::AlignedBox3d(lo, lo + Eigen::Vector3d(40, 60, 60))));
+        const Eigen::Vector3d ball(u(rng), u(rng), u(rng));
+        ASSERT_EQ(sync.removeBall(ball, 3.0), bg.removeBall(ball, 3.0));
+        sameAnswers("before settle", round);
+        if (round % 3 == 2)
+        {
+            bg.settle();  // (the points carried over may start new ones)
+            sameAnswers("after settle", round);
+        }
+    }
+    bg.settle();
+    sameAnswers("at the end", 40);
+    EXPECT_TRUE(sawPending);
+    EXPECT_GT(bg.backgroundRebuilds(), 0u);
+    // The same live points and normals (tilts included).
+    PointCloud ea, eb;
+    sync.exportPoints(ea);
+    bg.exportPoints(eb);
+    ASSERT_EQ(ea.size(), eb.size());
+    ASSERT_TRUE(eb.hasTilt());
+    const auto key = [](const PointCloud& c)
+    {
+        std::vector<std::tuple<float, float, float, float, float>> k;
+        for (std::size_t i = 0; i < c.size(); i++)
+            k.emplace_back(c.x[i], c.y[i], c.z[i], c.nx[i], c.tilt[i]);
+        std::sort(k.begin(), k.end());
+        return k;
+    };
+    EXPECT_EQ(key(ea), key(eb));
+}
+
+TEST(IncrementalKdTreeThread, ClearAndDestructionWithARebuildUnderWay)
+{
+    IncrementalKdTree::Params bp;
+    bp.backgroundRebuildSize = 50;
+    std::mt19937 rng(3);
+    for (int pass = 0; pass < 2; pass++)
+    {
+        IncrementalKdTree t(bp);
+        PointCloud c = randomCloud(3000, rng, Eigen::Vector3f::Zero(), 10.0f);
+        std::sort(c.x.begin(), c.x.end());  // sorted: rebuilds, some on the worker
+        insertCloud(t, c);
+        ASSERT_TRUE(t.rebuildPending());
+        if (pass == 0)
+        {
+            t.clear();  // waits for the worker, drops its copies
+            EXPECT_EQ(t.size(), 0u);
+            EXPECT_FALSE(t.rebuildPending());
+            insertCloud(t, c);
+            t.settle();
+            EXPECT_EQ(t.size(), c.size());
+            EXPECT_TRUE(t.checkInvariants());
+        }
+        // pass 1: destroyed with the worker possibly still balancing (joined, no leak: ASan)
+    }
 }
 
 TEST(IncrementalKdTree, RejectsInvalidParameters)

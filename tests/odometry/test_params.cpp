@@ -149,6 +149,16 @@ TEST(OdometryParams, RecoveryConvergenceKeysAreReadAndChecked)
     EXPECT_NE(e.find("key 'recovery.converged_hypotheses'"), std::string::npos) << e;
 }
 
+TEST(OdometryParams, IkdBackgroundRebuildSizeIsReadAndChecked)
+{
+    EXPECT_EQ(locus::OdometryParams::defaults().map.ikdBackgroundRebuildSize, 1500);
+    const auto p = locus::parseOdometryParams(
+        "map: {type: ikd_tree, refine_normals: false, ikd_background_rebuild_size: 0}\n", "p.yaml");
+    EXPECT_EQ(p.map.ikdBackgroundRebuildSize, 0);
+    const std::string e = errorOf("map: {ikd_background_rebuild_size: -1}\n");
+    EXPECT_NE(e.find("key 'map.ikd_background_rebuild_size'"), std::string::npos) << e;
+}
+
 TEST(OdometryParams, AdaptiveGateAndRobustScaleKeysAreRead)
 {
     const auto p = locus::parseOdometryParams(

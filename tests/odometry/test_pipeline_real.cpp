@@ -144,6 +144,30 @@ TEST(RealSequence, BitIdenticalForOneAndTwoThreads)
                 ASSERT_EQ(a[i].T.matrix()(r, c), b[i].T.matrix()(r, c)) << i;
 }
 
+TEST(RealSequence, IkdTreeRebuildsOnTheWorkerGiveTheSameTrajectory)
+{
+    // map.ikd_background_rebuild_size: rebuilds handed to the worker thread and settled at the
+    // next map modification change the tree's shape, never an answer: the trajectory is
+    // bit-identical to the one with every rebuild on the odometry's thread.
+    LOCUS_REQUIRE_DATA("balm_os0_indoor/scans");
+    const auto times = locus::readTimesFile(dataPath("balm_os0_indoor/times.txt"));
+    auto p = locus::loadOdometryParams(locus::test::sourcePath("params/default.yaml"));
+    p.map.type = "ikd_tree";
+    p.map.refineNormalsK = 0;
+    p.map.ikdBackgroundRebuildSize = 0;
+    const auto a =
+        locus::test::runSequence(dataPath("balm_os0_indoor/scans"), "bin", p, times, nullptr, 40);
+    p.map.ikdBackgroundRebuildSize = 500;
+    const auto b =
+        locus::test::runSequence(dataPath("balm_os0_indoor/scans"), "bin", p, times, nullptr, 40);
+    ASSERT_EQ(a.size(), 40u);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); i++)
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 4; c++)
+                ASSERT_EQ(a[i].T.matrix()(r, c), b[i].T.matrix()(r, c)) << i;
+}
+
 namespace
 {
 Eigen::Isometry3d readMatrix4(const std::string& path)

@@ -67,8 +67,52 @@ IncrementalKdTree::IncrementalKdTree(const Params& params) : params_(params)
         throw Error("IncrementalKdTree: downsampleLeaf must be >= 0");
 }
 
+IncrementalKdTree::~IncrementalKdTree()
+{
+    if (!worker_.joinable()) return;
+    {
+        std::lock_guard<std::mutex> lk(mtx_);
+        stop_ = true;
+    }
+    cvJob_.notify_all();
+    worker_.join();
+}
+
+void IncrementalKdTree::workerLoop()
+{
+    for (;;)
+    {
+        Pending* job;
+        {
+            std::unique_lock<std::mutex> lk(mtx_);
+            cvJob_.wait(lk, [this] { return stop_ || processed_ < queued_; });
+            if (processed_ == queued_) return;  // stopping, nothing left
+            job = pending_[processed_].get();
+        }
+        try
+        {
+            job->builtRoot = buildBalanced(job->points, 0, job->points.size(), job->built);
+        }
+        catch (...)
+        {
+            job->error = std::current_exception();
+        }
+        {
+            std::lock_guard<std::mutex> lk(mtx_);
+            processed_++;
+        }
+        cvDone_.notify_all();
+    }
+}
+
 void IncrementalKdTree::clear()
 {
+    {
+        std::unique_lock<std::mutex> lk(mtx_);  // the worker's copies are dropped
+        cvDone_.wait(lk, [this] { return processed_ == queued_; });
+        queued_ = processed_ = 0;
+    }
+    pendingCount_ = 0;
     nodes_.clear();
     normals_.clear();
     anyTilt_ = false;
@@ -172,71 +216,241 @@ bool IncrementalKdTree::violates(const Node& nd) const
     return double(std::max(l, r)) > params_.balanceRatio * double(nd.size - 1);
 }
 
-std::uint32_t IncrementalKdTree::rebuild(std::uint32_t n)
+void IncrementalKdTree::flatten(std::uint32_t n, std::vector<BuildPoint>& out, bool freeDead,
+                                bool freeze)
 {
-    // Flatten: live nodes are copied (point + slot) to build_, deleted ones (and everything under
-    // a tree-deleted label) go back to the free list.
-    build_.clear();
+    // Live nodes are copied (point + slot) to `out`; deleted ones (and everything under a
+    // tree-deleted label) are skipped, and freed with freeDead.
+    out.clear();
     stack_.clear();
     stack_.push_back({n, false});
     while (!stack_.empty())
     {
         const auto [i, deadAbove] = stack_.back();
         stack_.pop_back();
-        const Node& nd = nodes_[i];
+        Node& nd = nodes_[i];
+        if (freeze) nd.frozen = kInPending;
         const bool dead = deadAbove || nd.treeDeleted;
         if (dead || nd.deleted)
-            free_.push_back(i);
+        {
+            if (freeDead) free_.push_back(i);
+        }
         else
-            build_.push_back({{nd.p[0], nd.p[1], nd.p[2]}, i});
+            out.push_back({{nd.p[0], nd.p[1], nd.p[2]}, i});
         if (nd.left != kNil) stack_.push_back({nd.left, dead});
         if (nd.right != kNil) stack_.push_back({nd.right, dead});
     }
-    rebuilds_++;
-    rebuiltPoints_ += build_.size();
-    return buildBalanced(0, build_.size());
 }
 
-std::uint32_t IncrementalKdTree::buildBalanced(std::size_t b, std::size_t e)
+std::uint32_t IncrementalKdTree::rebuild(std::uint32_t n)
+{
+    // Flatten (freeing the deleted nodes), balance, and write the result into the live slots.
+    flatten(n, build_, true, false);
+    rebuilds_++;
+    rebuiltPoints_ += build_.size();
+    built_.resize(build_.size());
+    const std::uint32_t root = buildBalanced(build_, 0, build_.size(), built_);
+    return placeBuilt(build_, built_, root);
+}
+
+std::uint32_t IncrementalKdTree::buildBalanced(std::vector<BuildPoint>& pts, std::size_t b,
+                                               std::size_t e, std::vector<BuiltNode>& built)
 {
     if (b >= e) return kNil;
     // Split on the axis of largest extent, at the median; the node keeps its slot and point. The
     // extent is also the subtree's range (all its points are live).
-    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    BuiltNode nd;
+    for (int a = 0; a < 3; a++)
+    {
+        nd.lo[a] = kInf;
+        nd.hi[a] = -kInf;
+    }
     for (std::size_t i = b; i < e; i++)
     {
-        const float* p = build_[i].p;
+        const float* p = pts[i].p;
         for (int a = 0; a < 3; a++)
         {
-            lo[a] = std::min(lo[a], p[a]);
-            hi[a] = std::max(hi[a], p[a]);
+            nd.lo[a] = std::min(nd.lo[a], p[a]);
+            nd.hi[a] = std::max(nd.hi[a], p[a]);
         }
     }
     int axis = 0;
     for (int a = 1; a < 3; a++)
-        if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+        if (nd.hi[a] - nd.lo[a] > nd.hi[axis] - nd.lo[axis]) axis = a;
     const std::size_t mid = b + (e - b) / 2;
     if (e - b > 2)
-        std::nth_element(build_.begin() + b, build_.begin() + mid, build_.begin() + e,
+        std::nth_element(pts.begin() + std::ptrdiff_t(b), pts.begin() + std::ptrdiff_t(mid),
+                         pts.begin() + std::ptrdiff_t(e),
                          [axis](const BuildPoint& u, const BuildPoint& v)
                          { return u.p[axis] < v.p[axis]; });
-    const std::uint32_t n = build_[mid].idx;
-    const std::uint32_t l = buildBalanced(b, mid);
-    const std::uint32_t r = buildBalanced(mid + 1, e);
-    Node& nd = nodes_[n];
-    nd.left = l;
-    nd.right = r;
-    nd.axis = static_cast<std::uint8_t>(axis);
-    nd.deleted = false;
-    nd.treeDeleted = false;
+    nd.left = buildBalanced(pts, b, mid, built);
+    nd.right = buildBalanced(pts, mid + 1, e, built);
     nd.size = static_cast<std::uint32_t>(e - b);
-    nd.invalid = 0;
-    for (int a = 0; a < 3; a++)
+    nd.axis = static_cast<std::uint8_t>(axis);
+    built[mid] = nd;
+    return static_cast<std::uint32_t>(mid);
+}
+
+std::uint32_t IncrementalKdTree::placeBuilt(const std::vector<BuildPoint>& pts,
+                                            const std::vector<BuiltNode>& built, std::uint32_t root)
+{
+    const auto slotOf = [&](std::uint32_t j) { return j == kNil ? kNil : pts[j].idx; };
+    for (std::size_t j = 0; j < pts.size(); j++)
     {
-        nd.lo[a] = lo[a];
-        nd.hi[a] = hi[a];
+        const BuiltNode& b = built[j];
+        Node& nd = nodes_[pts[j].idx];
+        nd.left = slotOf(b.left);
+        nd.right = slotOf(b.right);
+        nd.axis = b.axis;
+        nd.deleted = false;
+        nd.treeDeleted = false;
+        nd.frozen = 0;
+        nd.size = b.size;
+        nd.invalid = 0;
+        for (int a = 0; a < 3; a++)
+        {
+            nd.lo[a] = b.lo[a];
+            nd.hi[a] = b.hi[a];
+        }
     }
+    return slotOf(root);
+}
+
+std::uint32_t IncrementalKdTree::rebuildOrLaunch(std::uint32_t n,
+                                                 const std::vector<std::uint32_t>& ancestors)
+{
+    const Node& nd = nodes_[n];
+    if (params_.backgroundRebuildSize == 0 || pendingCount_ >= kMaxPending ||
+        nd.size - nd.invalid < params_.backgroundRebuildSize)
+        return rebuild(n);
+    // The worker balances a copy of the live points; n stays in place until settle().
+    if (pendingCount_ == pending_.size())
+    {
+        std::lock_guard<std::mutex> lk(mtx_);  // the worker indexes pending_
+        pending_.push_back(std::make_unique<Pending>());
+    }
+    Pending& rec = *pending_[pendingCount_++];
+    rec.root = n;
+    rec.above = ancestors;
+    for (const std::uint32_t a : ancestors) nodes_[a].frozen++;
+    flatten(n, rec.points, false, true);
+    rec.built.resize(rec.points.size());
+    rec.builtRoot = kNil;
+    rec.error = nullptr;
+    if (!worker_.joinable()) worker_ = std::thread([this] { workerLoop(); });
+    {
+        std::lock_guard<std::mutex> lk(mtx_);
+        queued_ = pendingCount_;
+    }
+    cvJob_.notify_one();
     return n;
+}
+
+void IncrementalKdTree::settle()
+{
+    if (pendingCount_ == 0) return;
+    {
+        std::unique_lock<std::mutex> lk(mtx_);
+        cvDone_.wait(lk, [this] { return processed_ == queued_; });
+        queued_ = processed_ = 0;
+    }
+    const std::size_t n = pendingCount_;
+    pendingCount_ = 0;
+    // In the order they were started (disjoint subtrees, none above another).
+    status_.assign(nodes_.size(), 0);
+    carried_.clear();
+    std::exception_ptr error;
+    for (std::size_t k = 0; k < n; k++)
+    {
+        Pending& rec = *pending_[k];
+        if (rec.error && !error) error = rec.error;
+        applyPending(rec);
+    }
+    for (const Carried& c : carried_) insertRaw(c.p, c.n, c.n[3]);
+    if (error) std::rethrow_exception(error);
+}
+
+void IncrementalKdTree::applyPending(Pending& rec)
+{
+    // The subtree as it is now: which of its nodes are live (lazy labels resolved), unfrozen.
+    constexpr std::uint8_t kLive = 1, kDead = 2, kClaimedLive = 3, kClaimedDead = 4;
+    const std::uint32_t T = rec.root;
+    bool deadAbove = false;
+    for (const std::uint32_t a : rec.above)
+    {
+        deadAbove = deadAbove || nodes_[a].treeDeleted;
+        nodes_[a].frozen--;
+    }
+    oldSlots_.clear();
+    stack_.clear();
+    stack_.push_back({T, deadAbove});
+    while (!stack_.empty())
+    {
+        const auto [i, deadHere] = stack_.back();
+        stack_.pop_back();
+        Node& nd = nodes_[i];
+        nd.frozen = 0;  // nothing under way below a node of a subtree under way
+        const bool dead = deadHere || nd.treeDeleted;
+        status_[i] = (dead || nd.deleted) ? kDead : kLive;
+        oldSlots_.push_back(i);
+        if (nd.left != kNil) stack_.push_back({nd.left, dead});
+        if (nd.right != kNil) stack_.push_back({nd.right, dead});
+    }
+    // A failed worker leaves the subtree as it is. Under a lazy label above, every count below
+    // it is stale and it is dead anyway: it stays until a rebuild above frees it.
+    if (rec.error || deadAbove) return;
+
+    // The copied points keep their slots (now in the balanced shape); those deleted meanwhile
+    // are labelled deleted there. Points inserted into the subtree meanwhile and still live are
+    // carried over (inserted again after every subtree is in place); its other nodes are freed.
+    bool anyDied = false;
+    for (const BuildPoint& b : rec.points)
+    {
+        const bool live = status_[b.idx] == kLive;
+        anyDied = anyDied || !live;
+        status_[b.idx] = live ? kClaimedLive : kClaimedDead;
+    }
+    for (const std::uint32_t i : oldSlots_)
+    {
+        if (status_[i] == kClaimedLive || status_[i] == kClaimedDead) continue;
+        if (status_[i] == kLive)
+        {
+            Carried c;
+            const float* nn = normal(i);
+            for (int a = 0; a < 3; a++) c.p[a] = nodes_[i].p[a];
+            c.p[3] = 0;
+            for (int a = 0; a < 4; a++) c.n[a] = nn[a];
+            carried_.push_back(c);
+        }
+        free_.push_back(i);
+    }
+    const std::uint32_t fresh = placeBuilt(rec.points, rec.built, rec.builtRoot);
+    if (anyDied)
+    {
+        for (const BuildPoint& b : rec.points)
+            if (status_[b.idx] == kClaimedDead) nodes_[b.idx].deleted = true;
+        // Counts and ranges bottom-up: the node of positions [b, e) sits at their middle.
+        const auto refresh = [&](const auto& self, std::size_t b, std::size_t e) -> void
+        {
+            if (b >= e) return;
+            const std::size_t mid = b + (e - b) / 2;
+            self(self, b, mid);
+            self(self, mid + 1, e);
+            pullUp(nodes_[rec.points[mid].idx]);
+        };
+        refresh(refresh, 0, rec.points.size());
+    }
+    if (rec.above.empty())
+        root_ = fresh;
+    else
+    {
+        Node& parent = nodes_[rec.above.back()];
+        (parent.left == T ? parent.left : parent.right) = fresh;
+    }
+    for (std::size_t a = rec.above.size(); a-- > 0;) pullUp(nodes_[rec.above[a]]);
+    rebuilds_++;
+    rebuiltPoints_ += rec.points.size();
+    backgroundRebuilds_++;
 }
 
 void IncrementalKdTree::insertRaw(const float* p, const float* nrm, float tilt)
@@ -246,24 +460,22 @@ void IncrementalKdTree::insertRaw(const float* p, const float* nrm, float tilt)
         root_ = allocNode(p, nrm, tilt, 0);
         return;
     }
-    // Allocate first: the pool may grow, references below stay valid.
     std::uint32_t cur = root_;
-    const std::uint32_t leaf = allocNode(p, nrm, tilt, 0);
     path_.clear();
     for (;;)
     {
         Node& nd = nodes_[cur];
         pushDown(nd);
         path_.push_back(cur);
-        std::uint32_t& child = p[nd.axis] < nd.p[nd.axis] ? nd.left : nd.right;
-        if (child == kNil)
-        {
-            child = leaf;
-            nodes_[leaf].axis = static_cast<std::uint8_t>((nd.axis + 1) % 3);
-            break;
-        }
+        const std::uint32_t child = p[nd.axis] < nd.p[nd.axis] ? nd.left : nd.right;
+        if (child == kNil) break;
         cur = child;
     }
+    const std::uint32_t leaf = allocNode(p, nrm, tilt, 0);  // the pool may grow: indices below
+    Node& parent = nodes_[path_.back()];
+    (p[parent.axis] < parent.p[parent.axis] ? parent.left : parent.right) = leaf;
+    nodes_[leaf].axis = static_cast<std::uint8_t>((parent.axis + 1) % 3);
+    if (parent.frozen & kInPending) nodes_[leaf].frozen = kInPending;  // joins that subtree
     for (std::uint32_t i : path_)
     {
         Node& nd = nodes_[i];
@@ -274,15 +486,18 @@ void IncrementalKdTree::insertRaw(const float* p, const float* nrm, float tilt)
             nd.hi[a] = std::max(nd.hi[a], p[a]);
         }
     }
-    // Re-balance at the highest violating node of the path (one rebuild covers the rest).
+    // Re-balance at the highest violating node of the path (one rebuild covers the rest), not
+    // in or above a subtree a worker is balancing.
     for (std::size_t d = 0; d < path_.size(); d++)
     {
-        if (!violates(nodes_[path_[d]])) continue;
+        const Node& nd = nodes_[path_[d]];
+        if (nd.frozen != 0 || !violates(nd)) continue;
         std::uint32_t& slot =
             d == 0 ? root_
                    : (nodes_[path_[d - 1]].left == path_[d] ? nodes_[path_[d - 1]].left
                                                             : nodes_[path_[d - 1]].right);
-        slot = rebuild(path_[d]);
+        above_.assign(path_.begin(), path_.begin() + std::ptrdiff_t(d));
+        slot = rebuildOrLaunch(path_[d], above_);
         // The rebuild freed the deleted nodes of that subtree: refresh the ancestors' counts.
         for (std::size_t a = d; a-- > 0;) pullUp(nodes_[path_[a]]);
         break;
@@ -302,16 +517,15 @@ bool IncrementalKdTree::insert(const float* p, const float* n, float tilt)
         }
         double best = std::numeric_limits<double>::infinity();
         bool any = false;
-        visitCell(root_, cell.lo, cell.hi,
-                  [&](const Node& nd)
-                  {
-                      if (!cell.contains(nd.p)) return;
-                      double d = 0;
-                      for (int a = 0; a < 3; a++)
-                          d += (double(nd.p[a]) - c[a]) * (double(nd.p[a]) - c[a]);
-                      best = std::min(best, d);
-                      any = true;
-                  });
+        const auto visit = [&](const Node& nd)
+        {
+            if (!cell.contains(nd.p)) return;
+            double d = 0;
+            for (int a = 0; a < 3; a++) d += (double(nd.p[a]) - c[a]) * (double(nd.p[a]) - c[a]);
+            best = std::min(best, d);
+            any = true;
+        };
+        visitCell(root_, cell.lo, cell.hi, visit);
         if (any)
         {
             if (!(dNew < best)) return false;
@@ -357,12 +571,15 @@ void IncrementalKdTree::removeRec(std::uint32_t& slot, const Region& r, std::siz
             nd.deleted = true;
             removed++;
         }
+        removePath_.push_back(n);
         removeRec(nd.left, r, removed);
         removeRec(nd.right, r, removed);
+        removePath_.pop_back();
         pullUp(nd);
     }
-    // Bottom-up partial re-balancing of the touched subtrees.
-    if (violates(nd)) slot = rebuild(n);
+    // Bottom-up partial re-balancing of the touched subtrees (not in or above a subtree a
+    // worker is balancing).
+    if (nd.frozen == 0 && violates(nd)) slot = rebuildOrLaunch(n, removePath_);
 }
 
 template <class Region>
@@ -446,19 +663,22 @@ std::size_t IncrementalKdTree::knn(const float* q, std::size_t k,
                                    std::vector<MapNeighbor>& out) const
 {
     out.clear();
-    if (k == 0 || size() == 0) return 0;
-    thread_local std::vector<std::pair<float, std::uint32_t>> heap;
-    heap.clear();
-    knnRec(root_, q, k, heap);
-    std::sort_heap(heap.begin(), heap.end());
-    out.resize(heap.size());
-    for (std::size_t j = 0; j < heap.size(); j++)
+    if (k == 0) return 0;
+    if (size() > 0)
     {
-        const Node& nd = nodes_[heap[j].second];
-        const float* nn = normal(heap[j].second);
-        out[j].point = Eigen::Vector3f(nd.p[0], nd.p[1], nd.p[2]);
-        out[j].normal = Eigen::Vector3f(nn[0], nn[1], nn[2]);
-        out[j].dist2 = heap[j].first;
+        thread_local std::vector<std::pair<float, std::uint32_t>> heap;
+        heap.clear();
+        knnRec(root_, q, k, heap);
+        std::sort_heap(heap.begin(), heap.end());
+        out.resize(heap.size());
+        for (std::size_t j = 0; j < heap.size(); j++)
+        {
+            const Node& nd = nodes_[heap[j].second];
+            const float* nn = normal(heap[j].second);
+            out[j].point = Eigen::Vector3f(nd.p[0], nd.p[1], nd.p[2]);
+            out[j].normal = Eigen::Vector3f(nn[0], nn[1], nn[2]);
+            out[j].dist2 = heap[j].first;
+        }
     }
     return out.size();
 }
@@ -526,8 +746,8 @@ void IncrementalKdTree::radiusRec(std::uint32_t n, const float* q, float r2,
 std::size_t IncrementalKdTree::radius(const float* q, float r, std::vector<MapNeighbor>& out) const
 {
     out.clear();
-    if (root_ == kNil || !(r > 0)) return 0;
-    radiusRec(root_, q, r * r, out);
+    if (!(r > 0)) return 0;
+    if (root_ != kNil) radiusRec(root_, q, r * r, out);
     std::sort(out.begin(), out.end(),
               [](const MapNeighbor& a, const MapNeighbor& b) { return a.dist2 < b.dist2; });
     return out.size();
@@ -535,8 +755,8 @@ std::size_t IncrementalKdTree::radius(const float* q, float r, std::vector<MapNe
 
 void IncrementalKdTree::exportPoints(PointCloud& out) const
 {
-    if (root_ == kNil) return;
-    std::vector<std::uint32_t> st{root_};
+    std::vector<std::uint32_t> st;
+    if (root_ != kNil) st.push_back(root_);
     while (!st.empty())
     {
         const std::uint32_t i = st.back();
@@ -623,8 +843,16 @@ MapMemory IncrementalKdTree::memory() const
     MapMemory m;
     m.points = nodes_.capacity() * 3 * sizeof(float) + normals_.capacity() * sizeof(float);
     m.index = nodes_.capacity() * (sizeof(Node) - 3 * sizeof(float));
-    m.buffers = (free_.capacity() + path_.capacity()) * sizeof(std::uint32_t) +
-                build_.capacity() * sizeof(BuildPoint) + stack_.capacity() * sizeof(stack_[0]);
+    m.buffers = (free_.capacity() + path_.capacity() + removePath_.capacity() + above_.capacity() +
+                 oldSlots_.capacity()) *
+                    sizeof(std::uint32_t) +
+                build_.capacity() * sizeof(BuildPoint) + built_.capacity() * sizeof(BuiltNode) +
+                stack_.capacity() * sizeof(stack_[0]) + status_.capacity() +
+                carried_.capacity() * sizeof(Carried);
+    for (const auto& rec : pending_)  // the worker's copies
+        m.buffers += sizeof(Pending) + rec->above.capacity() * sizeof(std::uint32_t) +
+                     rec->points.capacity() * sizeof(BuildPoint) +
+                     rec->built.capacity() * sizeof(BuiltNode);
     return m;
 }
 

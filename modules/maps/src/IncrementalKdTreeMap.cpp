@@ -11,6 +11,9 @@ IncrementalKdTree::Params IncrementalKdTreeMap::treeParams(const LocalMapParams&
     t.deleteRatio = p.ikdDeleteRatio;
     t.balanceRatio = p.ikdBalanceRatio;
     t.downsampleLeaf = p.voxelLeaf;
+    if (p.ikdBackgroundRebuildSize < 0)
+        throw Error("IncrementalKdTreeMap: ikdBackgroundRebuildSize must be >= 0");
+    t.backgroundRebuildSize = static_cast<std::uint32_t>(p.ikdBackgroundRebuildSize);
     return t;
 }
 
@@ -26,6 +29,7 @@ void IncrementalKdTreeMap::insert(const PointCloud& pts)
 {
     if (pts.empty()) return;
     detail::requireNormals(pts, "IncrementalKdTreeMap::insert");
+    tree_.settle();  // a rebuild started by an earlier modification (see the class comment)
     window_.ensureCentered();
     const bool withTilt = pts.hasTilt();
     for (std::size_t i = 0; i < pts.size(); i++)
@@ -39,7 +43,9 @@ void IncrementalKdTreeMap::insert(const PointCloud& pts)
 
 void IncrementalKdTreeMap::updateRobotPosition(const Eigen::Vector3d& p)
 {
-    if (window_.update(p)) tree_.removeOutside(window_.box());
+    if (!window_.update(p)) return;
+    tree_.settle();
+    tree_.removeOutside(window_.box());
 }
 
 std::shared_ptr<const RegistrationTarget> IncrementalKdTreeMap::target()

@@ -41,6 +41,9 @@ std::unique_ptr<InspectableMap> makeInspectableMap(const LocalMapParams& p)
             throw Error("LocalMap: ikdDeleteRatio must be in (0, 1)");
         if (!(p.ikdBalanceRatio >= 0.5 && p.ikdBalanceRatio < 1))
             throw Error("LocalMap: ikdBalanceRatio must be in [0.5, 1)");
+        if (p.ikdBackgroundRebuildSize < 0)
+            throw Error("LocalMap: ikdBackgroundRebuildSize must be >= 0, got " +
+                        std::to_string(p.ikdBackgroundRebuildSize));
         return std::make_unique<MapAdapter<IncrementalKdTreeMap>>(p);
     }
     if (p.type == VoxelHashMap::kTypeName)

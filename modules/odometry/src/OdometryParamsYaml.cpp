@@ -211,6 +211,8 @@ bool readMap(YamlSection s, LocalMapParams& m)
     m.kdLeafMaxSize = s.getInt("kd_leaf_max_size", m.kdLeafMaxSize, 1, 1000);
     m.ikdDeleteRatio = s.getDouble("ikd_delete_ratio", m.ikdDeleteRatio, 0.01, 0.99);
     m.ikdBalanceRatio = s.getDouble("ikd_balance_ratio", m.ikdBalanceRatio, 0.5, 0.99);
+    m.ikdBackgroundRebuildSize =
+        s.getInt("ikd_background_rebuild_size", m.ikdBackgroundRebuildSize, 0, 100000000);
     m.voxelSize = s.getDouble("voxel_size", m.voxelSize, 0.01, 100.0);
     m.voxelMaxPoints = s.getInt("voxel_max_points", m.voxelMaxPoints, 1, 65535);
     const bool refine = s.getBool("refine_normals", m.refineNormalsK > 0);

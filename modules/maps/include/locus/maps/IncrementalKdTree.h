@@ -4,8 +4,13 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 namespace locus
@@ -28,14 +33,24 @@ namespace locus
 ///   point whose voxel of edge l already holds points is kept only if it is nearer the voxel
 ///   centre than all of them, which are then deleted, so each voxel keeps the point nearest its
 ///   centre.
+/// - parallel rebuild of large subtrees (the paper's second thread; Params::backgroundRebuildSize):
+///   a violating subtree T with at least that many live points is copied (its live points) and
+///   balanced by a worker thread while T itself stays in the tree, searched and modified as any
+///   other subtree, only never rebuilt (nor its ancestors). settle() then puts the balanced copy
+///   in T's place and carries over what changed since the copy: copied points deleted since are
+///   labelled deleted in it, points inserted into T since are inserted into it again. (The paper
+///   logs the operations and replays them; the end state is the same live set.) Several such
+///   subtrees may be under way (disjoint, none above another); the worker takes them in order.
+///   The caller decides when to settle: IncrementalKdTreeMap does at its next modification, a
+///   scan later, so the worker overlaps that scan's registration and the tree's shape, hence
+///   every result, depends on the calls made, never on timing.
 /// Searches prune by the ranges (not by the split planes), so they are exact whatever the shape of
-/// the tree. Deviation from the paper: rebuilds always run on the calling thread (the paper hands
-/// large subtrees to a second thread and replays an operation log); DoubleBufferedMap is this
-/// project's background-rebuild map.
+/// the tree.
 ///
 /// Threading: const methods only read (no lazy label is pushed down by a search), so any number
-/// of threads may search concurrently; modifications need exclusive access. Node indices returned
-/// by nearest() are valid until the next modification.
+/// of threads may search concurrently; modifications need exclusive access. The worker reads and
+/// writes only its own copy. Node indices returned by nearest() are valid until the next
+/// modification.
 class IncrementalKdTree
 {
    public:
@@ -44,10 +59,28 @@ class IncrementalKdTree
         double deleteRatio = 0.5;   ///< alpha_del, in (0, 1)
         double balanceRatio = 0.6;  ///< alpha_bal, in [0.5, 1)
         double downsampleLeaf = 0;  ///< on-tree downsampling voxel edge (m), 0 = off
+        /// Rebuilds of subtrees with at least this many live points run on a worker thread (up
+        /// to kMaxPending under way; see the class comment); 0: every rebuild on the calling
+        /// thread.
+        std::uint32_t backgroundRebuildSize = 0;
     };
     static constexpr std::uint32_t kMinRebuildSize = 10;
 
     explicit IncrementalKdTree(const Params& params);
+    ~IncrementalKdTree();  // waits for a background rebuild
+    IncrementalKdTree(const IncrementalKdTree&) = delete;
+    IncrementalKdTree& operator=(const IncrementalKdTree&) = delete;
+
+    /// Completes the background rebuilds under way (waiting for the worker) and puts their
+    /// results in the tree; no-op when none is. Until then the tree is exact but those subtrees
+    /// and their ancestors are not re-balanced. The points carried over are inserted as any
+    /// others, so they may start new ones. Rethrows what the worker threw (std::bad_alloc; the
+    /// subtree then stays as it was).
+    void settle();
+    /// Background rebuilds wait for settle().
+    bool rebuildPending() const { return pendingCount_ > 0; }
+    /// Rebuilds so far that ran on the worker (counted in rebuilds() when settled).
+    std::size_t backgroundRebuilds() const { return backgroundRebuilds_; }
 
     /// Inserts one point with its normal (3 floats) and the normal's tilt variance (rad^2, 0 =
     /// exact); returns false when downsampling rejected it.
@@ -86,6 +119,10 @@ class IncrementalKdTree
 
    private:
     static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
+    /// Node::frozen: kInPending = in a subtree the worker is balancing; the low bits count such
+    /// subtrees below the node. A frozen node (non-zero) is never rebuilt.
+    static constexpr std::uint8_t kInPending = 0x80;
+    static constexpr std::size_t kMaxPending = 64;  // subtrees under way at once (< 0x80)
     struct Node  // the normal lives in normals_ (not needed while descending)
     {
         float p[3];
@@ -96,6 +133,19 @@ class IncrementalKdTree
         std::uint8_t axis = 0;
         bool deleted = false;
         bool treeDeleted = false;  ///< lazy label: every node below is deleted too
+        std::uint8_t frozen = 0;   ///< see kInPending
+    };
+    /// A node of a subtree balanced apart (positions in the array of its points).
+    struct BuiltNode
+    {
+        float lo[3], hi[3];
+        std::uint32_t left, right, size;
+        std::uint8_t axis;
+    };
+    struct BuildPoint  // compact copy of a live node for the median splits of a rebuild
+    {
+        float p[3];
+        std::uint32_t idx;  // its slot
     };
 
     std::uint32_t allocNode(const float* p, const float* n, float tilt, std::uint8_t axis);
@@ -104,7 +154,13 @@ class IncrementalKdTree
     void pullUp(Node& nd);
     bool violates(const Node& nd) const;
     std::uint32_t rebuild(std::uint32_t n);
-    std::uint32_t buildBalanced(std::size_t b, std::size_t e);
+    /// Either launches the background rebuild of subtree n (ancestors: the nodes above it, root
+    /// first; returns n, still in place) or rebuilds it now (returns the new subtree root).
+    std::uint32_t rebuildOrLaunch(std::uint32_t n, const std::vector<std::uint32_t>& ancestors);
+    /// Writes a balanced subtree (built over `pts`, positions as in `built`) into the slots
+    /// pts[j].idx; returns the root slot.
+    std::uint32_t placeBuilt(const std::vector<BuildPoint>& pts,
+                             const std::vector<BuiltNode>& built, std::uint32_t root);
     void insertRaw(const float* p, const float* n, float tilt);
     template <class Region>
     void removeRec(std::uint32_t& slot, const Region& r, std::size_t& removed);
@@ -131,14 +187,51 @@ class IncrementalKdTree
     std::uint32_t root_ = kNil;
     std::size_t rebuilds_ = 0, rebuiltPoints_ = 0;
     // Reused scratch buffers.
-    struct BuildPoint  // compact copy of a live node for the median splits of a rebuild
-    {
-        float p[3];
-        std::uint32_t idx;
-    };
+    /// Balances pts[b, e) by median splits on the axis of largest extent (positions permuted in
+    /// place; built[j] describes the node at position j); returns the root position or kNil.
+    /// Touches nothing else: the worker runs it on its own copy.
+    static std::uint32_t buildBalanced(std::vector<BuildPoint>& pts, std::size_t b, std::size_t e,
+                                       std::vector<BuiltNode>& built);
+    /// Live points of subtree n into `out` (the traversal order of a rebuild); with `freeDead`
+    /// the dead nodes go back to the free list, with `freeze` every node gets kInPending.
+    void flatten(std::uint32_t n, std::vector<BuildPoint>& out, bool freeDead, bool freeze);
+    struct Pending;
+    /// settle() for one finished subtree: puts the worker's result in place (unless it failed or
+    /// the subtree died under a label above); points to insert again go to carried_.
+    void applyPending(Pending& rec);
+    void workerLoop();
     std::vector<std::uint32_t> path_;
+    std::vector<std::uint32_t> removePath_;  // removeRec: the nodes above the current one
+    std::vector<std::uint32_t> above_;       // insertRaw: the nodes above a rebuilt one
+    std::vector<std::uint32_t> oldSlots_;    // settle(): the nodes of the subtree replaced
     std::vector<BuildPoint> build_;
+    std::vector<BuiltNode> built_;
     std::vector<std::pair<std::uint32_t, bool>> stack_;
+    /// A subtree the worker balances (see the class comment).
+    struct Pending
+    {
+        std::uint32_t root = kNil;         // the subtree, in place meanwhile
+        std::vector<std::uint32_t> above;  // its ancestors, root first
+        std::vector<BuildPoint> points;    // the worker's copy of its live points
+        std::vector<BuiltNode> built;      // the worker's result
+        std::uint32_t builtRoot = kNil;
+        std::exception_ptr error;
+    };
+    std::vector<std::unique_ptr<Pending>> pending_;  // records, reused; the first pendingCount_
+    std::size_t pendingCount_ = 0;                   // are under way
+    // The worker: takes records [processed_, queued_) in order (both guarded by mtx_).
+    std::thread worker_;
+    std::mutex mtx_;
+    std::condition_variable cvJob_, cvDone_;
+    std::size_t queued_ = 0, processed_ = 0;
+    bool stop_ = false;
+    std::size_t backgroundRebuilds_ = 0;
+    std::vector<std::uint8_t> status_;  // settle(): per slot, 0 / live / dead / claimed
+    struct Carried                      // settle(): a point inserted into T meanwhile, still live
+    {
+        float p[4], n[4];
+    };
+    std::vector<Carried> carried_;
 };
 
 }  // namespace locus

@@ -9,9 +9,14 @@ namespace locus
 /// FAST-LIO2): points go straight into the tree (with on-tree downsampling at params.voxelLeaf),
 /// and when the window re-centres everything outside the new box is deleted lazily, then the
 /// violating subtrees are rebuilt (LOCUS 2.0's ikd-tree variant: delete 0.5, balance 0.6).
+/// Subtrees of at least params.ikdBackgroundRebuildSize live points are rebuilt by a worker
+/// thread (IncrementalKdTree::Params::backgroundRebuildSize) and put in place at the next
+/// insert() or window slide (or sync()): the rebuild overlaps the next scan's registration, and
+/// the tree's shape still follows from the calls alone.
 ///
-/// Threading: single-threaded structure. target() is a view of the live tree: query it (from
-/// any number of threads) only between modifications, and do not keep it beyond the map.
+/// Threading: one thread modifies (the worker only balances its own copy). target() is a view of
+/// the live tree: query it (from any number of threads) only between modifications, and do not
+/// keep it beyond the map.
 class IncrementalKdTreeMap
 {
    public:
@@ -28,7 +33,7 @@ class IncrementalKdTreeMap
     std::size_t size() const { return tree_.size(); }
     MapMemory memory() const { return tree_.memory(); }
     void exportPoints(PointCloud& out);
-    void sync() {}
+    void sync() { tree_.settle(); }
     std::size_t knn(const Eigen::Vector3f& query, std::size_t k,
                     std::vector<MapNeighbor>& out) const
     {
@@ -39,9 +44,14 @@ class IncrementalKdTreeMap
     {
         return tree_.radius(query.data(), radius, out);
     }
-    void removeBox(const Eigen::AlignedBox3d& box) { tree_.removeBox(box); }
+    void removeBox(const Eigen::AlignedBox3d& box)
+    {
+        tree_.settle();
+        tree_.removeBox(box);
+    }
     void removeRadius(const Eigen::Vector3d& center, double radius)
     {
+        tree_.settle();
         tree_.removeBall(center, radius);
     }
     Eigen::Vector3d windowCenter() const { return window_.center(); }

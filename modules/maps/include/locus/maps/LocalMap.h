@@ -47,6 +47,10 @@ struct LocalMapParams
     /// ikd_tree: a subtree is rebuilt when one child holds more than this fraction of its other
     /// nodes (the paper's alpha_bal), in [0.5, 1).
     double ikdBalanceRatio = 0.6;
+    /// ikd_tree: subtrees with at least this many live points are rebuilt on a worker thread
+    /// (the paper's parallel rebuild; results do not depend on its timing); 0: every rebuild on
+    /// the thread that modifies the map.
+    int ikdBackgroundRebuildSize = 1500;
     /// voxel_hash: edge of a hash voxel (m), > 0 (KISS-ICP uses max_range / 100, i.e. ~1 m).
     double voxelSize = 1.0;
     /// voxel_hash: maximum points per voxel (KISS-ICP: 20), in [1, 65535].
