@@ -216,30 +216,38 @@ bool IncrementalKdTree::violates(const Node& nd) const
     return double(std::max(l, r)) > params_.balanceRatio * double(nd.size - 1);
 }
 
+template <class Visit>
+void IncrementalKdTree::walk(std::uint32_t n, bool deadAbove, Visit&& visit)
+{
+    stack_.clear();
+    stack_.push_back({n, deadAbove});
+    while (!stack_.empty())
+    {
+        const auto [i, deadHere] = stack_.back();
+        stack_.pop_back();
+        Node& nd = nodes_[i];
+        const bool dead = deadHere || nd.treeDeleted;  // the lazy labels resolved
+        visit(i, nd, dead || nd.deleted);
+        if (nd.left != kNil) stack_.push_back({nd.left, dead});
+        if (nd.right != kNil) stack_.push_back({nd.right, dead});
+    }
+}
+
 void IncrementalKdTree::flatten(std::uint32_t n, std::vector<BuildPoint>& out, bool freeDead,
                                 bool freeze)
 {
     // Live nodes are copied (point + slot) to `out`; deleted ones (and everything under a
     // tree-deleted label) are skipped, and freed with freeDead.
     out.clear();
-    stack_.clear();
-    stack_.push_back({n, false});
-    while (!stack_.empty())
-    {
-        const auto [i, deadAbove] = stack_.back();
-        stack_.pop_back();
-        Node& nd = nodes_[i];
-        if (freeze) nd.frozen = kInPending;
-        const bool dead = deadAbove || nd.treeDeleted;
-        if (dead || nd.deleted)
-        {
-            if (freeDead) free_.push_back(i);
-        }
-        else
-            out.push_back({{nd.p[0], nd.p[1], nd.p[2]}, i});
-        if (nd.left != kNil) stack_.push_back({nd.left, dead});
-        if (nd.right != kNil) stack_.push_back({nd.right, dead});
-    }
+    walk(n, false,
+         [&](std::uint32_t i, Node& nd, bool dead)
+         {
+             if (freeze) nd.frozen = kInPending;
+             if (!dead)
+                 out.push_back({{nd.p[0], nd.p[1], nd.p[2]}, i});
+             else if (freeDead)
+                 free_.push_back(i);
+         });
 }
 
 std::uint32_t IncrementalKdTree::rebuild(std::uint32_t n)
@@ -382,20 +390,13 @@ void IncrementalKdTree::applyPending(Pending& rec)
         nodes_[a].frozen--;
     }
     oldSlots_.clear();
-    stack_.clear();
-    stack_.push_back({T, deadAbove});
-    while (!stack_.empty())
-    {
-        const auto [i, deadHere] = stack_.back();
-        stack_.pop_back();
-        Node& nd = nodes_[i];
-        nd.frozen = 0;  // nothing under way below a node of a subtree under way
-        const bool dead = deadHere || nd.treeDeleted;
-        status_[i] = (dead || nd.deleted) ? kDead : kLive;
-        oldSlots_.push_back(i);
-        if (nd.left != kNil) stack_.push_back({nd.left, dead});
-        if (nd.right != kNil) stack_.push_back({nd.right, dead});
-    }
+    walk(T, deadAbove,
+         [&](std::uint32_t i, Node& nd, bool dead)
+         {
+             nd.frozen = 0;  // nothing under way below a node of a subtree under way
+             status_[i] = dead ? kDead : kLive;
+             oldSlots_.push_back(i);
+         });
     // A failed worker leaves the subtree as it is. Under a lazy label above, every count below
     // it is stale and it is dead anyway: it stays until a rebuild above frees it.
     if (rec.error || deadAbove) return;

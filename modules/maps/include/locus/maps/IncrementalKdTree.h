@@ -192,6 +192,10 @@ class IncrementalKdTree
     /// Touches nothing else: the worker runs it on its own copy.
     static std::uint32_t buildBalanced(std::vector<BuildPoint>& pts, std::size_t b, std::size_t e,
                                        std::vector<BuiltNode>& built);
+    /// Visits every node of subtree n (deadAbove: under a lazy label): visit(slot, node, dead),
+    /// dead = deleted or under a label.
+    template <class Visit>
+    void walk(std::uint32_t n, bool deadAbove, Visit&& visit);
     /// Live points of subtree n into `out` (the traversal order of a rebuild); with `freeDead`
     /// the dead nodes go back to the free list, with `freeze` every node gets kInPending.
     void flatten(std::uint32_t n, std::vector<BuildPoint>& out, bool freeDead, bool freeze);
