@@ -83,15 +83,21 @@ void IncrementalKdTree::workerLoop()
     for (;;)
     {
         Pending* job;
+        BuildPoint* points;
+        BuiltNode* built;
         {
             std::unique_lock<std::mutex> lk(mtx_);
             cvJob_.wait(lk, [this] { return stop_ || processed_ < queued_; });
             if (processed_ == queued_) return;  // stopping, nothing left
             job = pending_[processed_].get();
+            // Only its own range of the copies, through pointers taken here: the calling thread
+            // may append others meanwhile (within the reserved capacity: they never move).
+            points = copies_.data() + job->offset;
+            built = copiesBuilt_.data() + job->offset;
         }
         try
         {
-            job->builtRoot = buildBalanced(job->points, 0, job->points.size(), job->built);
+            job->builtRoot = buildBalanced(points, 0, job->count, built);
         }
         catch (...)
         {
@@ -238,7 +244,6 @@ void IncrementalKdTree::flatten(std::uint32_t n, std::vector<BuildPoint>& out, b
 {
     // Live nodes are copied (point + slot) to `out`; deleted ones (and everything under a
     // tree-deleted label) are skipped, and freed with freeDead.
-    out.clear();
     walk(n, false,
          [&](std::uint32_t i, Node& nd, bool dead)
          {
@@ -253,74 +258,73 @@ void IncrementalKdTree::flatten(std::uint32_t n, std::vector<BuildPoint>& out, b
 std::uint32_t IncrementalKdTree::rebuild(std::uint32_t n)
 {
     // Flatten (freeing the deleted nodes), balance, and write the result into the live slots.
+    build_.clear();
     flatten(n, build_, true, false);
     rebuilds_++;
     rebuiltPoints_ += build_.size();
     built_.resize(build_.size());
-    const std::uint32_t root = buildBalanced(build_, 0, build_.size(), built_);
-    return placeBuilt(build_, built_, root);
+    const std::uint32_t root = buildBalanced(build_.data(), 0, build_.size(), built_.data());
+    return placeBuilt(build_.data(), built_.data(), build_.size(), root,
+                      [](std::uint32_t) { return false; });
 }
 
-std::uint32_t IncrementalKdTree::buildBalanced(std::vector<BuildPoint>& pts, std::size_t b,
-                                               std::size_t e, std::vector<BuiltNode>& built)
+std::uint32_t IncrementalKdTree::buildBalanced(BuildPoint* pts, std::size_t b, std::size_t e,
+                                               BuiltNode* built)
 {
     if (b >= e) return kNil;
-    // Split on the axis of largest extent, at the median; the node keeps its slot and point. The
-    // extent is also the subtree's range (all its points are live).
-    BuiltNode nd;
-    for (int a = 0; a < 3; a++)
-    {
-        nd.lo[a] = kInf;
-        nd.hi[a] = -kInf;
-    }
+    // Split on the axis of largest extent, at the median; the node keeps its slot and point.
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::size_t i = b; i < e; i++)
     {
         const float* p = pts[i].p;
         for (int a = 0; a < 3; a++)
         {
-            nd.lo[a] = std::min(nd.lo[a], p[a]);
-            nd.hi[a] = std::max(nd.hi[a], p[a]);
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
         }
     }
     int axis = 0;
     for (int a = 1; a < 3; a++)
-        if (nd.hi[a] - nd.lo[a] > nd.hi[axis] - nd.lo[axis]) axis = a;
+        if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
     const std::size_t mid = b + (e - b) / 2;
     if (e - b > 2)
-        std::nth_element(pts.begin() + std::ptrdiff_t(b), pts.begin() + std::ptrdiff_t(mid),
-                         pts.begin() + std::ptrdiff_t(e),
+        std::nth_element(pts + b, pts + mid, pts + e,
                          [axis](const BuildPoint& u, const BuildPoint& v)
                          { return u.p[axis] < v.p[axis]; });
+    BuiltNode nd;
     nd.left = buildBalanced(pts, b, mid, built);
     nd.right = buildBalanced(pts, mid + 1, e, built);
-    nd.size = static_cast<std::uint32_t>(e - b);
     nd.axis = static_cast<std::uint8_t>(axis);
     built[mid] = nd;
     return static_cast<std::uint32_t>(mid);
 }
 
-std::uint32_t IncrementalKdTree::placeBuilt(const std::vector<BuildPoint>& pts,
-                                            const std::vector<BuiltNode>& built, std::uint32_t root)
+template <class Dead>
+std::uint32_t IncrementalKdTree::placeBuilt(const BuildPoint* pts, const BuiltNode* built,
+                                            std::size_t n, std::uint32_t root, Dead&& dead)
 {
     const auto slotOf = [&](std::uint32_t j) { return j == kNil ? kNil : pts[j].idx; };
-    for (std::size_t j = 0; j < pts.size(); j++)
+    for (std::size_t j = 0; j < n; j++)
     {
         const BuiltNode& b = built[j];
         Node& nd = nodes_[pts[j].idx];
         nd.left = slotOf(b.left);
         nd.right = slotOf(b.right);
         nd.axis = b.axis;
-        nd.deleted = false;
+        nd.deleted = dead(pts[j].idx);
         nd.treeDeleted = false;
         nd.frozen = 0;
-        nd.size = b.size;
-        nd.invalid = 0;
-        for (int a = 0; a < 3; a++)
-        {
-            nd.lo[a] = b.lo[a];
-            nd.hi[a] = b.hi[a];
-        }
     }
+    // Counts and ranges bottom-up: the node of positions [b, e) sits at their middle.
+    const auto refresh = [&](const auto& self, std::size_t b, std::size_t e) -> void
+    {
+        if (b >= e) return;
+        const std::size_t mid = b + (e - b) / 2;
+        self(self, b, mid);
+        self(self, mid + 1, e);
+        pullUp(nodes_[pts[mid].idx]);
+    };
+    refresh(refresh, 0, n);
     return slotOf(root);
 }
 
@@ -332,6 +336,15 @@ std::uint32_t IncrementalKdTree::rebuildOrLaunch(std::uint32_t n,
         nd.size - nd.invalid < params_.backgroundRebuildSize)
         return rebuild(n);
     // The worker balances a copy of the live points; n stays in place until settle().
+    if (pendingCount_ == 0)
+    {
+        copies_.clear();  // the worker is idle: nothing of it is in use
+        copiesBuilt_.clear();
+        copies_.reserve(size());  // every copy is of a live point
+        copiesBuilt_.reserve(size());
+    }
+    const std::size_t live = nd.size - nd.invalid;
+    if (copies_.size() + live > copies_.capacity()) return rebuild(n);  // would move the copies
     if (pendingCount_ == pending_.size())
     {
         std::lock_guard<std::mutex> lk(mtx_);  // the worker indexes pending_
@@ -341,8 +354,10 @@ std::uint32_t IncrementalKdTree::rebuildOrLaunch(std::uint32_t n,
     rec.root = n;
     rec.above = ancestors;
     for (const std::uint32_t a : ancestors) nodes_[a].frozen++;
-    flatten(n, rec.points, false, true);
-    rec.built.resize(rec.points.size());
+    rec.offset = copies_.size();
+    flatten(n, copies_, false, true);
+    rec.count = copies_.size() - rec.offset;
+    copiesBuilt_.resize(copies_.size());
     rec.builtRoot = kNil;
     rec.error = nullptr;
     if (!worker_.joinable()) worker_ = std::thread([this] { workerLoop(); });
@@ -404,13 +419,9 @@ void IncrementalKdTree::applyPending(Pending& rec)
     // The copied points keep their slots (now in the balanced shape); those deleted meanwhile
     // are labelled deleted there. Points inserted into the subtree meanwhile and still live are
     // carried over (inserted again after every subtree is in place); its other nodes are freed.
-    bool anyDied = false;
-    for (const BuildPoint& b : rec.points)
-    {
-        const bool live = status_[b.idx] == kLive;
-        anyDied = anyDied || !live;
-        status_[b.idx] = live ? kClaimedLive : kClaimedDead;
-    }
+    const BuildPoint* pts = copies_.data() + rec.offset;
+    for (std::size_t j = 0; j < rec.count; j++)
+        status_[pts[j].idx] = status_[pts[j].idx] == kLive ? kClaimedLive : kClaimedDead;
     for (const std::uint32_t i : oldSlots_)
     {
         if (status_[i] == kClaimedLive || status_[i] == kClaimedDead) continue;
@@ -425,22 +436,9 @@ void IncrementalKdTree::applyPending(Pending& rec)
         }
         free_.push_back(i);
     }
-    const std::uint32_t fresh = placeBuilt(rec.points, rec.built, rec.builtRoot);
-    if (anyDied)
-    {
-        for (const BuildPoint& b : rec.points)
-            if (status_[b.idx] == kClaimedDead) nodes_[b.idx].deleted = true;
-        // Counts and ranges bottom-up: the node of positions [b, e) sits at their middle.
-        const auto refresh = [&](const auto& self, std::size_t b, std::size_t e) -> void
-        {
-            if (b >= e) return;
-            const std::size_t mid = b + (e - b) / 2;
-            self(self, b, mid);
-            self(self, mid + 1, e);
-            pullUp(nodes_[rec.points[mid].idx]);
-        };
-        refresh(refresh, 0, rec.points.size());
-    }
+    const std::uint32_t fresh =
+        placeBuilt(pts, copiesBuilt_.data() + rec.offset, rec.count, rec.builtRoot,
+                   [&](std::uint32_t slot) { return status_[slot] == kClaimedDead; });
     if (rec.above.empty())
         root_ = fresh;
     else
@@ -450,7 +448,7 @@ void IncrementalKdTree::applyPending(Pending& rec)
     }
     for (std::size_t a = rec.above.size(); a-- > 0;) pullUp(nodes_[rec.above[a]]);
     rebuilds_++;
-    rebuiltPoints_ += rec.points.size();
+    rebuiltPoints_ += rec.count;
     backgroundRebuilds_++;
 }
 
@@ -850,10 +848,10 @@ MapMemory IncrementalKdTree::memory() const
                 build_.capacity() * sizeof(BuildPoint) + built_.capacity() * sizeof(BuiltNode) +
                 stack_.capacity() * sizeof(stack_[0]) + status_.capacity() +
                 carried_.capacity() * sizeof(Carried);
-    for (const auto& rec : pending_)  // the worker's copies
-        m.buffers += sizeof(Pending) + rec->above.capacity() * sizeof(std::uint32_t) +
-                     rec->points.capacity() * sizeof(BuildPoint) +
-                     rec->built.capacity() * sizeof(BuiltNode);
+    m.buffers += copies_.capacity() * sizeof(BuildPoint) +  // the worker's copies
+                 copiesBuilt_.capacity() * sizeof(BuiltNode);
+    for (const auto& rec : pending_)
+        m.buffers += sizeof(Pending) + rec->above.capacity() * sizeof(std::uint32_t);
     return m;
 }
 

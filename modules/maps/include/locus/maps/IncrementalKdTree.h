@@ -135,11 +135,11 @@ class IncrementalKdTree
         bool treeDeleted = false;  ///< lazy label: every node below is deleted too
         std::uint8_t frozen = 0;   ///< see kInPending
     };
-    /// A node of a subtree balanced apart (positions in the array of its points).
+    /// A node of a subtree balanced apart: its children as positions in the array of its points
+    /// (the ranges and counts follow from the points when it is put in place).
     struct BuiltNode
     {
-        float lo[3], hi[3];
-        std::uint32_t left, right, size;
+        std::uint32_t left, right;
         std::uint8_t axis;
     };
     struct BuildPoint  // compact copy of a live node for the median splits of a rebuild
@@ -157,10 +157,12 @@ class IncrementalKdTree
     /// Either launches the background rebuild of subtree n (ancestors: the nodes above it, root
     /// first; returns n, still in place) or rebuilds it now (returns the new subtree root).
     std::uint32_t rebuildOrLaunch(std::uint32_t n, const std::vector<std::uint32_t>& ancestors);
-    /// Writes a balanced subtree (built over `pts`, positions as in `built`) into the slots
-    /// pts[j].idx; returns the root slot.
-    std::uint32_t placeBuilt(const std::vector<BuildPoint>& pts,
-                             const std::vector<BuiltNode>& built, std::uint32_t root);
+    /// Writes a subtree balanced over pts[0, n) (nodes as in built[0, n), the root at position
+    /// `root`) into the slots pts[j].idx, each node deleted where `dead` says so (or none);
+    /// returns the root slot.
+    template <class Dead>
+    std::uint32_t placeBuilt(const BuildPoint* pts, const BuiltNode* built, std::size_t n,
+                             std::uint32_t root, Dead&& dead);
     void insertRaw(const float* p, const float* n, float tilt);
     template <class Region>
     void removeRec(std::uint32_t& slot, const Region& r, std::size_t& removed);
@@ -190,14 +192,15 @@ class IncrementalKdTree
     /// Balances pts[b, e) by median splits on the axis of largest extent (positions permuted in
     /// place; built[j] describes the node at position j); returns the root position or kNil.
     /// Touches nothing else: the worker runs it on its own copy.
-    static std::uint32_t buildBalanced(std::vector<BuildPoint>& pts, std::size_t b, std::size_t e,
-                                       std::vector<BuiltNode>& built);
+    static std::uint32_t buildBalanced(BuildPoint* pts, std::size_t b, std::size_t e,
+                                       BuiltNode* built);
     /// Visits every node of subtree n (deadAbove: under a lazy label): visit(slot, node, dead),
     /// dead = deleted or under a label.
     template <class Visit>
     void walk(std::uint32_t n, bool deadAbove, Visit&& visit);
-    /// Live points of subtree n into `out` (the traversal order of a rebuild); with `freeDead`
-    /// the dead nodes go back to the free list, with `freeze` every node gets kInPending.
+    /// Live points of subtree n appended to `out` (the traversal order of a rebuild); with
+    /// `freeDead` the dead nodes go back to the free list, with `freeze` every node gets
+    /// kInPending.
     void flatten(std::uint32_t n, std::vector<BuildPoint>& out, bool freeDead, bool freeze);
     struct Pending;
     /// settle() for one finished subtree: puts the worker's result in place (unless it failed or
@@ -214,13 +217,17 @@ class IncrementalKdTree
     /// A subtree the worker balances (see the class comment).
     struct Pending
     {
-        std::uint32_t root = kNil;         // the subtree, in place meanwhile
-        std::vector<std::uint32_t> above;  // its ancestors, root first
-        std::vector<BuildPoint> points;    // the worker's copy of its live points
-        std::vector<BuiltNode> built;      // the worker's result
-        std::uint32_t builtRoot = kNil;
+        std::uint32_t root = kNil;          // the subtree, in place meanwhile
+        std::vector<std::uint32_t> above;   // its ancestors, root first
+        std::size_t offset = 0, count = 0;  // its live points' copies: copies_[offset, + count)
+        std::uint32_t builtRoot = kNil;     // the worker's result (in copiesBuilt_, same range)
         std::exception_ptr error;
     };
+    /// The copies of every subtree under way, one after another (disjoint subtrees: at most the
+    /// live points; capacity reserved when the first is started, so appending never moves what
+    /// the worker works on; a subtree that would not fit is rebuilt on the calling thread).
+    std::vector<BuildPoint> copies_;
+    std::vector<BuiltNode> copiesBuilt_;
     std::vector<std::unique_ptr<Pending>> pending_;  // records, reused; the first pendingCount_
     std::size_t pendingCount_ = 0;                   // are under way
     // The worker: takes records [processed_, queued_) in order (both guarded by mtx_).
