@@ -193,6 +193,75 @@ TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryTracksARealCorridor)
     EXPECT_EQ(zmax, 0.0);  // planar: the height never moves
 }
 
+TEST(MrptInputs, TwoDimensionalLaserWithoutOdometryDoesNotSpinAfterARecoveredTurn)
+{
+    // ACES without its odometry, started at scan 3687: at scan 6301 a fast turn (the wheels:
+    // -11 and -15 deg in two scans) is caught up by a recovered -23 deg step, and the constant-
+    // velocity prediction then extrapolates it. In the round central hall (walls alike every few
+    // degrees) the registration from that prediction agreed with it, and when the true pose was
+    // offered again by the recovery it was vetoed as inconsistent with a prior that was never
+    // tracked motion: the estimate spun at -22 ... -43 deg per scan for 22 scans while the robot
+    // stood (issue-16 note, session 22). Over scans 6300-6330 the estimated heading must follow
+    // the wheels' scan by scan.
+    LOCUS_REQUIRE_DATA("mrpt_radish_2d/aces.rawlog");
+    const auto dir = locus::test::scratchDir("mrpt_planar_hall");
+    const std::size_t first = 3687, last = 6335;
+    std::vector<std::pair<double, double>> odoYaw;  // (stamp, yaw) of each odometry sample
+    {
+        locus::RawlogReader in(locus::test::dataPath("mrpt_radish_2d/aces.rawlog"));
+        locus::RawlogWriter out(dir + "/noodo.rawlog");
+        mrpt::obs::CObservation::Ptr obs;
+        std::size_t scans = 0;
+        while (scans < last && in.next(obs))
+        {
+            if (const auto od = std::dynamic_pointer_cast<mrpt::obs::CObservationOdometry>(obs))
+            {
+                odoYaw.emplace_back(mrpt::Clock::toDouble(od->timestamp), od->odometry.phi());
+                continue;  // dropped: what `rawlog-edit --remove-label ODOMETRY` does
+            }
+            out.write(obs);
+            scans++;
+        }
+        out.close();
+    }
+    const auto r =
+        runCmd(locus::test::binPath("locus-odometry") + " --rawlog " + dir +
+               "/noodo.rawlog --params " + locus::test::sourcePath("params/radish_2d.yaml") +
+               " --skip-first-n " + std::to_string(first) + " --out-tum " + dir + "/o.tum --quiet");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto est = locus::readTum(dir + "/o.tum");
+    ASSERT_EQ(est.size(), last - first);
+    const auto yawOf = [](const Eigen::Isometry3d& T)
+    { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); };
+    const auto wrapped = [](double a) { return std::atan2(std::sin(a), std::cos(a)); };
+    const auto odoAt = [&](double t)
+    {
+        const auto it = std::lower_bound(odoYaw.begin(), odoYaw.end(), std::make_pair(t, -1e9));
+        const auto& o = (it == odoYaw.end()) ? odoYaw.back() : *it;
+        EXPECT_NEAR(o.first, t, 0.05);  // an odometry sample next to every scan
+        return o.second;
+    };
+    double worst = 0, total = 0;
+    for (std::size_t i = 6300 - first; i + 1 <= 6330 - first; i++)
+    {
+        const double dEst = wrapped(yawOf(est[i + 1].T) - yawOf(est[i].T));
+        const double dOdo = wrapped(odoAt(est[i + 1].t) - odoAt(est[i].t));
+        const double e = std::abs(wrapped(dEst - dOdo)) * 180 / M_PI;
+        worst = std::max(worst, e);
+        total += e;
+    }
+    const std::size_t a = 6300 - first, b = 6330 - first;
+    const double net = std::abs(wrapped((yawOf(est[b].T) - yawOf(est[a].T)) -
+                                        (odoAt(est[b].t) - odoAt(est[a].t)))) *
+                       180 / M_PI;
+    std::printf(
+        "aces hall, scans 6300-6330: |est - wheels| per scan worst %.1f deg, sum %.1f deg; "
+        "heading change off by %.1f deg\n",
+        worst, total, net);
+    EXPECT_LT(total, 100.0);  // with the spin: ~600 deg
+    EXPECT_LT(net, 30.0);     // with the spin: ~120 deg
+}
+
 TEST(MrptInputs, TwoDimensionalLaserEnteringUnmappedRoomsKeepsItsHeading)
 {
     // Radish intel with its wheel odometry (params/radish_2d.yaml): around scan 1250 the robot

@@ -110,6 +110,8 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
 {
     MapMatch out;
     out.pose = guess;
+    afterRecovery_ = lastRecovered_;
+    lastRecovered_ = false;
     const StageParams& s = params_.scanToMap;
     if (!s.enabled) return out;
     // Classic GICP needs the covariance of every map point from its map neighbourhood.
@@ -153,6 +155,7 @@ MapMatch ScanMatcher::scanToMap(const RegistrationSource& scan, double leafSize,
         const bool priorHeld = ok && st.innovationDof == (planar_ ? 3 : 6);
         recover(*active, motionPriorOf(active == &call ? predicted : fallback, active->priorPose),
                 r, st, priorHeld);
+        lastRecovered_ = st.recovered;
         ok = r.valid && plausibleStep(prevPose.inverse() * r.T, s, call.dt);
     }
     st.s2mIterations = r.iterations;
@@ -310,8 +313,14 @@ void ScanMatcher::recover(const MapCall& call, const std::optional<PosePrior>& m
     // building of right angles a scan entering unmapped space (its inlier ratio falling) also
     // matches the map turned by 90 deg (Radish intel with wheel odometry: a 92 deg turn in 0.2 s
     // against the wheels' 0.7 deg, 40 sigma, accepted by the scores alone, and the rest of the run
-    // mapped turned). Tested as a lidar-only step (`fine` had no prior).
-    if (priorHeld && motion && !priorInnovation(fine, *motion, true).consistent)
+    // mapped turned). Tested as a lidar-only step (`fine` had no prior). A constant-velocity
+    // prediction that extrapolates a recovered step is no such evidence: that step re-initialised
+    // the pose (a catch-up of what the scans before it missed, or an alias), so the velocity it
+    // implies was never tracked (Radish ACES without odometry, scan 6302: a recovered -23 deg
+    // turn predicted -23 deg again, the true pose 18 deg off it was vetoed, and the estimate spun
+    // for 22 scans while the robot stood).
+    const bool evidence = isSensorPrior(call.predicted.source) || !afterRecovery_;
+    if (priorHeld && evidence && motion && !priorInnovation(fine, *motion, true).consistent)
     {
         st.recoveryVetoed = true;
         return;

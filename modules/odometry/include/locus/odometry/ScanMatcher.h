@@ -83,7 +83,9 @@ class ScanMatcher
     CloudTarget previous_;
     NeighbourhoodCovarianceCache mapCovariances_;  // classic GICP only
     std::deque<double> recentInliers_;             // of accepted scan-to-submap results
-    PointCloud subset_;                            // recovery: the scan subset (reused)
+    bool lastRecovered_ = false;  // the last scan-to-submap result came from recovery
+    bool afterRecovery_ = false;  // this scan's prediction extrapolates a recovered step (veto)
+    PointCloud subset_;           // recovery: the scan subset (reused)
     std::vector<std::pair<double, Eigen::Isometry3d>> scored_;  // recovery: (cost, hypothesis)
     bool planar_ = false;
 };
