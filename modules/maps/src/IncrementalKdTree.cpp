@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <system_error>
 
 #include "Regions.h"
 
@@ -344,7 +345,19 @@ std::uint32_t IncrementalKdTree::rebuildOrLaunch(std::uint32_t n,
         copiesBuilt_.reserve(size());
     }
     const std::size_t live = nd.size - nd.invalid;
-    if (copies_.size() + live > copies_.capacity()) return rebuild(n);  // would move the copies
+    if (copies_.size() + live > std::min(copies_.capacity(), copiesBuilt_.capacity()))
+        return rebuild(n);  // appending would move the copies the worker works on
+    if (!worker_.joinable())
+    {
+        try
+        {
+            worker_ = std::thread([this] { workerLoop(); });
+        }
+        catch (const std::system_error&)
+        {
+            return rebuild(n);  // no thread to be had: the rebuild is done here
+        }
+    }
     if (pendingCount_ == pending_.size())
     {
         std::lock_guard<std::mutex> lk(mtx_);  // the worker indexes pending_
@@ -360,7 +373,6 @@ std::uint32_t IncrementalKdTree::rebuildOrLaunch(std::uint32_t n,
     copiesBuilt_.resize(copies_.size());
     rec.builtRoot = kNil;
     rec.error = nullptr;
-    if (!worker_.joinable()) worker_ = std::thread([this] { workerLoop(); });
     {
         std::lock_guard<std::mutex> lk(mtx_);
         queued_ = pendingCount_;
