@@ -136,6 +136,7 @@ locus::OdometryParams withSettings(locus::OdometryParams p, int threads, int nDe
 {
     p.threads = threads;
     p.preprocess.normals.threads = threads;
+    p.preprocess.voxel.threads = threads;
     p.preprocess.voxel.n_desired = nDesired;
     p.validate();
     return p;

@@ -207,3 +207,42 @@ TEST(ThreadPool, CoversEveryIndexOnceForAnyThreadCount)
         }
     }
 }
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+
+TEST(ThreadPool, AStalledThreadsRemainingWorkIsTakenByTheOthers)
+{
+    // The thread that runs the first block waits (bounded) until every other block is done. With
+    // one fixed share per thread this never happens (the stalled thread's share waits for it);
+    // with blocks taken in turn the other thread runs all the rest.
+    locus::ThreadPool pool(2);
+    const std::size_t n = 10000;
+    std::vector<int> hits(n, 0);
+    std::mutex m;
+    std::condition_variable cv;
+    std::size_t others = 0, covered = 0;
+    bool timedOut = false;
+    pool.parallelFor(n,
+                     [&](std::size_t b, std::size_t e)
+                     {
+                         for (std::size_t i = b; i < e; i++) hits[i]++;
+                         std::unique_lock<std::mutex> lk(m);
+                         if (b == 0)
+                         {
+                             covered += e - b;
+                             timedOut = !cv.wait_for(lk, std::chrono::seconds(20),
+                                                     [&] { return covered == n; });
+                         }
+                         else
+                         {
+                             others++;
+                             covered += e - b;
+                             cv.notify_all();
+                         }
+                     });
+    EXPECT_FALSE(timedOut);
+    EXPECT_GE(others, 2u);  // several blocks besides the first one
+    EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), static_cast<long>(n));
+}

@@ -165,6 +165,7 @@ TEST(AdaptiveVoxelFilter, RejectsInvalidParameters)
     bad([](auto& p) { p.gain = 0; });
     bad([](auto& p) { p.max_passes = 0; });
     bad([](auto& p) { p.tolerance = -1; });
+    bad([](auto& p) { p.threads = 0; });
 }
 
 // A dense plane has N(d) ~ c d^-2 (alpha = 2): the paper's law (gain 1) then keeps
@@ -317,6 +318,45 @@ TEST(AdaptiveVoxelFilter, MatchesAMapBasedReferenceOnARealScan)
             EXPECT_NEAR(out.z[o], a.z / a.n, 1e-4) << leaf << " " << o;
             EXPECT_NEAR(out.intensity[o], a.i / a.n, 1e-5) << leaf << " " << o;
             o++;
+        }
+    }
+}
+
+// The keys are computed by several threads and the sums added serially: the adaptive filter's
+// output (every centroid, intensity and time, the leaf it settles at) is bit-identical for 1, 2
+// and 3 threads on real scans, scan after scan.
+TEST(AdaptiveVoxelFilter, BitIdenticalForAnyThreadCountOnRealScans)
+{
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
+    LOCUS_REQUIRE_DATA("balm_os0_indoor/scans/000000.bin");
+    for (const std::string rel :
+         {"udacity_kitti_raw_hdl64/data_1/0000000000.pcd", "balm_os0_indoor/scans/000000.bin"})
+    {
+        locus::PointCloud scan = loadRangeFiltered(rel);
+        scan.time.assign(scan.size(), 0.0f);
+        for (std::size_t i = 0; i < scan.size(); i++) scan.time[i] = 1e-6f * float(i % 100000);
+        std::vector<locus::PointCloud> outs;
+        std::vector<double> leaves;
+        for (const int threads : {1, 2, 3})
+        {
+            locus::AdaptiveVoxelFilterParams p;
+            p.n_desired = 3000;
+            p.threads = threads;
+            locus::AdaptiveVoxelFilter f(p);
+            locus::PointCloud out;
+            for (int k = 0; k < 3; k++) f.filter(scan, out);
+            outs.push_back(out);
+            leaves.push_back(f.leafSize());
+        }
+        ASSERT_GT(outs[0].size(), 2000u) << rel;
+        for (std::size_t t = 1; t < outs.size(); t++)
+        {
+            EXPECT_EQ(leaves[t], leaves[0]) << rel;
+            ASSERT_EQ(outs[t].size(), outs[0].size()) << rel;
+            EXPECT_TRUE(outs[t].x == outs[0].x && outs[t].y == outs[0].y && outs[t].z == outs[0].z)
+                << rel << " threads " << t + 1;
+            EXPECT_TRUE(outs[t].intensity == outs[0].intensity && outs[t].time == outs[0].time)
+                << rel << " threads " << t + 1;
         }
     }
 }

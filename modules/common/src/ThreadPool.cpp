@@ -7,7 +7,7 @@ namespace locus
 ThreadPool::ThreadPool(int threads)
 {
     const int extra = std::max(0, threads - 1);
-    for (int i = 0; i < extra; i++) workers_.emplace_back([this, i] { workerLoop(i + 1); });
+    for (int i = 0; i < extra; i++) workers_.emplace_back([this] { workerLoop(); });
 }
 
 ThreadPool::~ThreadPool()
@@ -20,62 +20,60 @@ ThreadPool::~ThreadPool()
     for (auto& w : workers_) w.join();
 }
 
-namespace
+void ThreadPool::runBlocks(std::unique_lock<std::mutex>& lk)
 {
-void chunkOf(std::size_t n, int parts, int id, std::size_t& b, std::size_t& e)
-{
-    const std::size_t per = (n + parts - 1) / parts;
-    b = std::min(n, per * id);
-    e = std::min(n, b + per);
+    // A block is claimed under the lock and run without it; job_ stays valid until every claimed
+    // block is done (parallelFor waits for that), so a worker that wakes after the last claim
+    // finds nothing to take and never touches a finished job.
+    while (job_ && nextBlock_ < blocks_)
+    {
+        const std::size_t k = nextBlock_++;
+        const auto* job = job_;
+        const std::size_t b = k * per_, e = std::min(n_, b + per_);
+        lk.unlock();
+        (*job)(b, e);
+        lk.lock();
+        if (++doneBlocks_ == blocks_) cvDone_.notify_all();
+    }
 }
-}  // namespace
 
-void ThreadPool::parallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn)
+void ThreadPool::parallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn,
+                             std::size_t grain)
 {
     if (n == 0) return;
-    if (workers_.empty() || n < 64)
+    grain = std::max<std::size_t>(grain, 1);
+    if (workers_.empty() || n < 2 * grain)
     {
         fn(0, n);
         return;
     }
-    {
-        std::lock_guard<std::mutex> lk(mtx_);
-        job_ = &fn;
-        n_ = n;
-        pending_ = static_cast<int>(workers_.size());
-        generation_++;
-    }
-    cvWork_.notify_all();
-    std::size_t b, e;
-    chunkOf(n, threads(), 0, b, e);
-    if (b < e) fn(b, e);
     std::unique_lock<std::mutex> lk(mtx_);
-    cvDone_.wait(lk, [this] { return pending_ == 0; });
+    const std::size_t blocks = std::min(n / grain, kBlocksPerThread * std::size_t(threads()));
+    per_ = (n + blocks - 1) / blocks;
+    blocks_ = (n + per_ - 1) / per_;
+    n_ = n;
+    nextBlock_ = 0;
+    doneBlocks_ = 0;
+    job_ = &fn;
+    generation_++;
+    lk.unlock();
+    cvWork_.notify_all();
+    lk.lock();
+    runBlocks(lk);
+    cvDone_.wait(lk, [this] { return doneBlocks_ == blocks_; });
     job_ = nullptr;
 }
 
-void ThreadPool::workerLoop(int id)
+void ThreadPool::workerLoop()
 {
     unsigned long seen = 0;
+    std::unique_lock<std::mutex> lk(mtx_);
     for (;;)
     {
-        const std::function<void(std::size_t, std::size_t)>* job;
-        std::size_t n;
-        {
-            std::unique_lock<std::mutex> lk(mtx_);
-            cvWork_.wait(lk, [&] { return stop_ || generation_ != seen; });
-            if (stop_) return;
-            seen = generation_;
-            job = job_;
-            n = n_;
-        }
-        std::size_t b, e;
-        chunkOf(n, threads(), id, b, e);
-        if (b < e) (*job)(b, e);
-        {
-            std::lock_guard<std::mutex> lk(mtx_);
-            if (--pending_ == 0) cvDone_.notify_one();
-        }
+        cvWork_.wait(lk, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        runBlocks(lk);
     }
 }
 

@@ -1,4 +1,5 @@
 #include <locus/common/Error.h>
+#include <locus/common/ThreadPool.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 
 #include <algorithm>
@@ -43,8 +44,14 @@ AdaptiveVoxelFilter::AdaptiveVoxelFilter(const AdaptiveVoxelFilterParams& p) : p
     require(p.max_passes >= 1, "max_passes must be >= 1, got " + std::to_string(p.max_passes));
     require(std::isfinite(p.tolerance) && p.tolerance >= 0,
             "tolerance must be >= 0, got " + std::to_string(p.tolerance));
+    require(p.threads >= 1, "threads must be >= 1, got " + std::to_string(p.threads));
+    pool_ = std::make_unique<ThreadPool>(p.threads);
     reset();
 }
+
+AdaptiveVoxelFilter::~AdaptiveVoxelFilter() = default;
+AdaptiveVoxelFilter::AdaptiveVoxelFilter(AdaptiveVoxelFilter&&) noexcept = default;
+AdaptiveVoxelFilter& AdaptiveVoxelFilter::operator=(AdaptiveVoxelFilter&&) noexcept = default;
 
 void AdaptiveVoxelFilter::reset()
 {
@@ -109,25 +116,45 @@ std::size_t AdaptiveVoxelFilter::voxelizeChecked(const PointCloud& in, double le
 
 AdaptiveVoxelFilter::Bounds AdaptiveVoxelFilter::computeBounds(const PointCloud& in)
 {
-    Bounds b;
-    float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < in.size(); i++)
+    // Min / max and the finite count over fixed chunks, combined in chunk order (exact, so the
+    // same for any thread count).
+    constexpr std::size_t kChunk = 8192;
+    const std::size_t n = in.size(), chunks = (n + kChunk - 1) / kChunk;
+    chunkBounds_.assign(chunks, Bounds{});
+    pool_->parallelFor(
+        chunks,
+        [&](std::size_t cb, std::size_t ce)
+        {
+            for (std::size_t c = cb; c < ce; c++)
+            {
+                Bounds& b = chunkBounds_[c];
+                const std::size_t e = std::min(n, (c + 1) * kChunk);
+                for (std::size_t i = c * kChunk; i < e; i++)
+                {
+                    const float p[3] = {in.x[i], in.y[i], in.z[i]};
+                    if (!finite3(p[0], p[1], p[2])) continue;
+                    for (int a = 0; a < 3; a++)
+                    {
+                        if (b.finite == 0 || p[a] < b.min[a]) b.min[a] = p[a];
+                        if (b.finite == 0 || p[a] > b.max[a]) b.max[a] = p[a];
+                    }
+                    b.finite++;
+                }
+            }
+        },
+        1);
+    Bounds all;
+    for (const Bounds& b : chunkBounds_)
     {
-        const float p[3] = {in.x[i], in.y[i], in.z[i]};
-        if (!finite3(p[0], p[1], p[2])) continue;
+        if (b.finite == 0) continue;
         for (int a = 0; a < 3; a++)
         {
-            if (b.finite == 0 || p[a] < lo[a]) lo[a] = p[a];
-            if (b.finite == 0 || p[a] > hi[a]) hi[a] = p[a];
+            if (all.finite == 0 || b.min[a] < all.min[a]) all.min[a] = b.min[a];
+            if (all.finite == 0 || b.max[a] > all.max[a]) all.max[a] = b.max[a];
         }
-        b.finite++;
+        all.finite += b.finite;
     }
-    for (int a = 0; a < 3; a++)
-    {
-        b.min[a] = lo[a];
-        b.max[a] = hi[a];
-    }
-    return b;
+    return all;
 }
 
 std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf, const Bounds& b,
@@ -183,6 +210,7 @@ std::size_t AdaptiveVoxelFilter::voxelizeInto(const PointCloud& in, double leaf,
 namespace
 {
 constexpr std::uint32_t kEmptySlot = 0xFFFFFFFFu;
+constexpr std::uint64_t kNoKey = ~std::uint64_t(0);  // a non-finite point (keys are < 2^62)
 /// Fibonacci hashing of a linear voxel key into a table of 2^bits slots.
 inline std::size_t slotOf(std::uint64_t key, int shift)
 {
@@ -214,9 +242,33 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
                                                   const std::int64_t c0[3], std::uint64_t nx,
                                                   std::uint64_t ny, PointCloud& out)
 {
-    // One pass over the points: linear key = cx + nx * (cy + ny * cz) < 2^62, looked up in an
-    // open-addressing table whose voxel sums are added in input order. The voxels are then
-    // emitted in key order (z, y, x), so the output does not depend on the table size.
+    // Two passes: the linear voxel key of every point (in parallel; kNoKey if not finite), then
+    // one serial pass adding each point to its voxel's sums in input order (an open-addressing
+    // table from key to voxel). The voxels are emitted in key order (z, y, x), so the output does
+    // not depend on the table size; with the keys computed per point it is bit-identical for any
+    // thread count. (Splitting the second pass by key shares, each share scanning all keys, was
+    // measured slower on 2 cores.)
+    const std::size_t n = in.size();
+    keys_.resize(n);
+    pool_->parallelFor(
+        n,
+        [&](std::size_t b, std::size_t e)
+        {
+            for (std::size_t i = b; i < e; i++)
+            {
+                const float px = in.x[i], py = in.y[i], pz = in.z[i];
+                if (!finite3(px, py, pz))
+                {
+                    keys_[i] = kNoKey;
+                    continue;
+                }
+                const std::uint64_t cx = std::uint64_t(cellOf(px, inv) - c0[0]);
+                const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
+                const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
+                keys_[i] = cx + nx * (cy + ny * cz);  // < 2^62
+            }
+        },
+        1024);
     sums_.clear();
     if (table_.empty())
         growTable();
@@ -225,18 +277,13 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
     int shift = 64 - log2Of(table_.size());
     std::size_t mask = table_.size() - 1;
     const bool withI = in.hasIntensity(), withT = in.hasTime();
-    const std::size_t n = in.size();
     // Consecutive returns (one firing column, one ring) often share a voxel: remember the last one.
-    std::uint64_t lastKey = ~std::uint64_t(0);
+    std::uint64_t lastKey = kNoKey;
     std::uint32_t lastVoxel = 0;
     for (std::size_t i = 0; i < n; i++)
     {
-        const float px = in.x[i], py = in.y[i], pz = in.z[i];
-        if (!finite3(px, py, pz)) continue;
-        const std::uint64_t cx = std::uint64_t(cellOf(px, inv) - c0[0]);
-        const std::uint64_t cy = std::uint64_t(cellOf(py, inv) - c0[1]);
-        const std::uint64_t cz = std::uint64_t(cellOf(pz, inv) - c0[2]);
-        const std::uint64_t key = cx + nx * (cy + ny * cz);
+        const std::uint64_t key = keys_[i];
+        if (key == kNoKey) continue;
         std::uint32_t v = lastVoxel;
         std::size_t h = key == lastKey ? 0 : slotOf(key, shift);
         while (key != lastKey)
@@ -261,9 +308,9 @@ std::size_t AdaptiveVoxelFilter::accumulateHashed(const PointCloud& in, double i
         lastKey = key;
         lastVoxel = v;
         VoxelSum& s = sums_[v];
-        s.x += px;
-        s.y += py;
-        s.z += pz;
+        s.x += in.x[i];
+        s.y += in.y[i];
+        s.z += in.z[i];
         if (withI) s.intensity += in.intensity[i];
         if (withT) s.time += in.time[i];
         s.count++;

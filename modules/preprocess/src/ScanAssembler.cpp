@@ -12,6 +12,7 @@ namespace
 ObservationProcessorParams withThreads(ObservationProcessorParams p, int threads)
 {
     p.normals.threads = threads;
+    p.voxel.threads = threads;
     return p;
 }
 }  // namespace

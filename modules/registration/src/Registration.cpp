@@ -72,39 +72,42 @@ using Mat13 = Eigen::Matrix<double, 13, 13>;
 /// Q = U^T U (13 residuals), so every Levenberg-Marquardt iteration costs O(1) instead of O(n).
 /// Partial sums are taken over fixed chunks of matches and added in chunk order, so Q (and the
 /// whole result) is bit-identical for any thread count.
-void accumulateQuadraticForm(const std::vector<Match>& matches, ThreadPool& pool,
+void accumulateQuadraticForm(const std::vector<Match>& perPoint,
+                             const std::vector<std::uint32_t>& matches, ThreadPool& pool,
                              std::vector<Mat13>& partial, Mat13& Q)
 {
     constexpr std::size_t kChunk = 256;
     const std::size_t nChunks = (matches.size() + kChunk - 1) / kChunk;
     partial.resize(nChunks);
-    pool.parallelFor(nChunks,
-                     [&](std::size_t cb, std::size_t ce)
-                     {
-                         for (std::size_t c = cb; c < ce; c++)
-                         {
-                             Mat13 S = Mat13::Zero();
-                             const std::size_t e = std::min(matches.size(), (c + 1) * kChunk);
-                             for (std::size_t i = c * kChunk; i < e; i++)
-                             {
-                                 const Match& m = matches[i];
-                                 const Eigen::Matrix3d& M = m.M;
-                                 const Eigen::Vector3d Mb = M * m.b;
-                                 const Eigen::Vector3d& a = m.a;
-                                 for (int j = 0; j < 3; j++)
-                                 {
-                                     for (int k = j; k < 3; k++)
-                                         S.block<3, 3>(3 * j, 3 * k) += (a[j] * a[k]) * M;
-                                     S.block<3, 3>(3 * j, 9) += a[j] * M;
-                                     S.block<3, 1>(3 * j, 12) -= a[j] * Mb;
-                                 }
-                                 S.block<3, 3>(9, 9) += M;
-                                 S.block<3, 1>(9, 12) -= Mb;
-                                 S(12, 12) += m.b.dot(Mb);
-                             }
-                             partial[c] = S;
-                         }
-                     });
+    pool.parallelFor(
+        nChunks,
+        [&](std::size_t cb, std::size_t ce)
+        {
+            for (std::size_t c = cb; c < ce; c++)
+            {
+                Mat13 S = Mat13::Zero();
+                const std::size_t e = std::min(matches.size(), (c + 1) * kChunk);
+                for (std::size_t i = c * kChunk; i < e; i++)
+                {
+                    const Match& m = perPoint[matches[i]];
+                    const Eigen::Matrix3d& M = m.M;
+                    const Eigen::Vector3d Mb = M * m.b;
+                    const Eigen::Vector3d& a = m.a;
+                    for (int j = 0; j < 3; j++)
+                    {
+                        for (int k = j; k < 3; k++)
+                            S.block<3, 3>(3 * j, 3 * k) += (a[j] * a[k]) * M;
+                        S.block<3, 3>(3 * j, 9) += a[j] * M;
+                        S.block<3, 1>(3 * j, 12) -= a[j] * Mb;
+                    }
+                    S.block<3, 3>(9, 9) += M;
+                    S.block<3, 1>(9, 12) -= Mb;
+                    S(12, 12) += m.b.dot(Mb);
+                }
+                partial[c] = S;
+            }
+        },
+        1);  // ~40 chunks of 256 matches each: worth splitting
     Q.setZero();
     for (const Mat13& S : partial) Q += S;
     // Only the upper block triangle was accumulated: mirror it.
@@ -346,11 +349,11 @@ std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCova
 /// covariance at the solution). Buffers are kept across calls.
 struct Registration::Impl
 {
-    std::vector<std::int32_t> corr;  // per source point: target index or -1
-    std::vector<Match> perPoint;     // per source point (valid where corr >= 0)
-    std::vector<Match> matches;      // compacted, in source order
-    std::vector<double> residuals2;  // scratch: the matches' e^2 for the robust scale
-    std::vector<Mat13> partial;      // per-chunk sums of the quadratic form
+    std::vector<std::int32_t> corr;      // per source point: target index or -1
+    std::vector<Match> perPoint;         // per source point (valid where corr >= 0)
+    std::vector<std::uint32_t> matches;  // the matched source points (perPoint[i]), in order
+    std::vector<double> residuals2;      // scratch: the matches' e^2 for the robust scale
+    std::vector<Mat13> partial;          // per-chunk sums of the quadratic form
     // This alignment's iterations (cycle detection): the poses associated, and their
     // correspondence sets as hashes.
     std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> visited;
@@ -481,7 +484,7 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
     for (std::size_t i = 0; i < n; i++)
         if (corr[i] >= 0)
         {
-            matches.push_back(perPoint[i]);
+            matches.push_back(static_cast<std::uint32_t>(i));
             sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
         }
     if (in.p.robustLoss != RobustLoss::None && in.p.robustScaleFromResiduals && !matches.empty())
@@ -489,13 +492,17 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
         // the robust residual sigma of this association: the median e^2 over that of chi^2(3)
         // (chi^2(1) for residuals along a normal)
         residuals2.resize(matches.size());
-        for (std::size_t k = 0; k < matches.size(); k++) residuals2[k] = matches[k].e2;
+        for (std::size_t k = 0; k < matches.size(); k++) residuals2[k] = perPoint[matches[k]].e2;
         const auto mid = residuals2.begin() + std::ptrdiff_t(residuals2.size() / 2);
         std::nth_element(residuals2.begin(), mid, residuals2.end());
         const double chi2Median = residualDimension(in.p) == 1 ? 0.4549 : 2.366;
         const double sigma = std::sqrt(std::max(*mid, 1e-18) / chi2Median);
         const double c = in.p.robustScale * sigma;
-        for (Match& m : matches) m.M *= robustWeight(in.p.robustLoss, m.e2, c);
+        for (const std::uint32_t i : matches)
+        {
+            Match& m = perPoint[i];
+            m.M *= robustWeight(in.p.robustLoss, m.e2, c);
+        }
     }
     res.correspondences = matches.size();
     res.meanDistance = matches.empty() ? 0.0 : sumDist / matches.size();
@@ -549,8 +556,9 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
             scatter.noalias() += nb * nb.transpose();
         }
     double sumE2 = 0, sumDist = 0;
-    for (const Match& m : matches)
+    for (const std::uint32_t i : matches)
     {
+        const Match& m = perPoint[i];
         const Eigen::Vector3d Ra = R * m.a;
         const Eigen::Vector3d r = m.b - Ra - tt;
         const Eigen::Vector3d Mr = m.M * r;
@@ -830,7 +838,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
             associations.push_back(h);
         }
         Mat13 Q;
-        accumulateQuadraticForm(impl_->matches, pool_, impl_->partial, Q);
+        accumulateQuadraticForm(impl_->perPoint, impl_->matches, pool_, impl_->partial, Q);
         // Q = U^T U from the symmetric eigen-decomposition (Q is PSD; round-off negatives -> 0).
         Eigen::SelfAdjointEigenSolver<Mat13> esQ(Q);
         impl_->cost.U = esQ.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *

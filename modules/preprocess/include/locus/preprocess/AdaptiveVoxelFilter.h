@@ -3,10 +3,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace locus
 {
+class ThreadPool;
+
 /// Parameters of AdaptiveVoxelFilter (plain values; validated by the constructor).
 struct AdaptiveVoxelFilterParams
 {
@@ -22,6 +25,9 @@ struct AdaptiveVoxelFilterParams
     /// Partial sweeps (Hesai XT32M: 13k-37k points) need 4 passes at N_desired 3000, 8 at 10000.
     int max_passes = 8;
     double tolerance = 0.1;  ///< relative count error that triggers a refinement pass
+    /// Worker threads (>= 1, a persistent pool) for the bounds and the points' voxel keys; the
+    /// sums are added serially in input order, so the output is bit-identical for any count.
+    int threads = 1;
 };
 
 /// Centroid voxel grid whose leaf size adapts to keep about n_desired points per scan
@@ -39,13 +45,17 @@ struct AdaptiveVoxelFilterParams
 /// when present; normals are not expected on input and are not output). Non-finite input points are
 /// ignored. The grid is aligned to multiples of the leaf in the input frame (cell = floor(p / d)).
 /// Output order is deterministic (sorted by voxel key: z, then y, then x cell index).
-/// Implementation: a 64-bit voxel key per point, (key, index) pairs radix-sorted in reused buffers,
-/// runs of equal keys accumulated.
+/// Implementation: a linear voxel key per point looked up in a reused open-addressing table, the
+/// voxels then sorted by key; extents too large for a 62-bit key fall back to sorting (cell,
+/// index) records.
 class AdaptiveVoxelFilter
 {
    public:
     /// Throws locus::Error on invalid parameters (message names the field).
     explicit AdaptiveVoxelFilter(const AdaptiveVoxelFilterParams& params = {});
+    ~AdaptiveVoxelFilter();
+    AdaptiveVoxelFilter(AdaptiveVoxelFilter&&) noexcept;
+    AdaptiveVoxelFilter& operator=(AdaptiveVoxelFilter&&) noexcept;
 
     /// Adaptive filtering of one scan (`in` and `out` may be the same object).
     /// Returns the number of output points. An empty input gives an empty output and leaves the
@@ -76,13 +86,12 @@ class AdaptiveVoxelFilter
         float min[3] = {0, 0, 0}, max[3] = {0, 0, 0};
         std::size_t finite = 0;  ///< number of finite points
     };
-    static Bounds computeBounds(const PointCloud& in);
+    Bounds computeBounds(const PointCloud& in);
     std::size_t voxelizeInto(const PointCloud& in, double leaf, const Bounds& b, PointCloud& out);
     std::size_t voxelizeChecked(const PointCloud& in, double leaf, const Bounds& b,
                                 PointCloud& out);
     std::size_t accumulateHashed(const PointCloud& in, double inv, const std::int64_t c0[3],
                                  std::uint64_t nx, std::uint64_t ny, PointCloud& out);
-    void growTable();
     void sortCellsFallback(const PointCloud& in, double leaf);
 
     AdaptiveVoxelFilterParams params_;
@@ -97,8 +106,11 @@ class AdaptiveVoxelFilter
         double x, y, z, intensity, time;
         std::uint32_t count;
     };
+    void growTable();
     std::vector<std::uint32_t> table_;
     std::vector<VoxelSum> sums_;
+    std::vector<Bounds> chunkBounds_;
+    std::unique_ptr<ThreadPool> pool_;
     std::vector<std::uint32_t> order_;
     std::vector<std::uint64_t> keys_;
     std::vector<std::uint32_t> idx_;
