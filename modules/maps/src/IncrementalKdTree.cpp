@@ -391,8 +391,10 @@ void IncrementalKdTree::settle()
     }
     const std::size_t n = pendingCount_;
     pendingCount_ = 0;
-    // In the order they were started (disjoint subtrees, none above another).
-    status_.assign(nodes_.size(), 0);
+    // In the order they were started (disjoint subtrees, none above another). status_ is read only
+    // at the slots the walk of the same subtree has just set (the copied points are nodes of it:
+    // a frozen subtree frees none), so it is grown, never cleared: no O(pool) pass per settle.
+    if (status_.size() < nodes_.size()) status_.resize(nodes_.size());
     carried_.clear();
     std::exception_ptr error;
     for (std::size_t k = 0; k < n; k++)
@@ -401,7 +403,7 @@ void IncrementalKdTree::settle()
         if (rec.error && !error) error = rec.error;
         applyPending(rec);
     }
-    for (const Carried& c : carried_) insertRaw(c.p, c.n, c.n[3]);
+    for (const Carried& c : carried_) insertRaw(c.p, c.n, c.tilt);
     if (error) std::rethrow_exception(error);
 }
 
@@ -441,9 +443,12 @@ void IncrementalKdTree::applyPending(Pending& rec)
         {
             Carried c;
             const float* nn = normal(i);
-            for (int a = 0; a < 3; a++) c.p[a] = nodes_[i].p[a];
-            c.p[3] = 0;
-            for (int a = 0; a < 4; a++) c.n[a] = nn[a];
+            for (int a = 0; a < 3; a++)
+            {
+                c.p[a] = nodes_[i].p[a];
+                c.n[a] = nn[a];
+            }
+            c.tilt = tilt(i);
             carried_.push_back(c);
         }
         free_.push_back(i);

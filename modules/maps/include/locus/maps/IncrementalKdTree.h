@@ -240,7 +240,7 @@ class IncrementalKdTree
     std::vector<std::uint8_t> status_;  // settle(): per slot, 0 / live / dead / claimed
     struct Carried                      // settle(): a point inserted into T meanwhile, still live
     {
-        float p[4], n[4];
+        float p[3], n[3], tilt;
     };
     std::vector<Carried> carried_;
 };
