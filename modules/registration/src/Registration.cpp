@@ -59,6 +59,7 @@ struct Match
     Eigen::Matrix3d M;
     std::uint32_t target = 0;  ///< index of b in the target (its normal: the plane information)
     double e2 = 0;             ///< r^T M r at association (before the robust weight)
+    double distance = 0;       ///< |b - (R a + t)| at association
 };
 
 using Mat13 = Eigen::Matrix<double, 13, 13>;
@@ -393,6 +394,7 @@ void Registration::Impl::matchOne(const AlignInputs& in, std::size_t i, const Ei
     m.a = in.source.pointd(i);
     m.b = in.target.point(idx);
     m.target = idx;
+    m.distance = (m.b - pa).norm();
     if (p.residual == ResidualType::PointToPlane)
     {
         const Eigen::Vector3d nb = in.target.normal(idx);
@@ -485,7 +487,7 @@ bool Registration::Impl::associate(const AlignInputs& in, const Eigen::Isometry3
         if (corr[i] >= 0)
         {
             matches.push_back(static_cast<std::uint32_t>(i));
-            sumDist += (perPoint[i].b - (R * perPoint[i].a + tt)).norm();
+            sumDist += perPoint[i].distance;  // summed in source order: any thread count
         }
     if (in.p.robustLoss != RobustLoss::None && in.p.robustScaleFromResiduals && !matches.empty())
     {
@@ -549,12 +551,6 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 6> Hn = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < n; i++)
-        if (corr[i] >= 0)
-        {
-            const Eigen::Vector3d nb = in.target.normal(static_cast<std::uint32_t>(corr[i]));
-            scatter.noalias() += nb * nb.transpose();
-        }
     double sumE2 = 0, sumDist = 0;
     for (const std::uint32_t i : matches)
     {
@@ -574,6 +570,7 @@ void Registration::Impl::summarize(const AlignInputs& in, const RegistrationPrio
         const Eigen::Vector3d nb = in.target.normal(m.target);
         const Eigen::Matrix<double, 1, 6> Jn = nb.transpose() * J;
         Hn.noalias() += Jn.transpose() * (nb.dot(m.M * nb)) * Jn;
+        scatter.noalias() += nb * nb.transpose();  // the matched target normals' scatter
     }
     if (p.planar)
     {

@@ -98,8 +98,9 @@ class AdaptiveVoxelFilter
     double leaf_ = 0, nextLeaf_ = 0;
     int passes_ = 0;
 
-    // Reused buffers. Fast path: open-addressing table (linear key -> voxel slot) and per-voxel
-    // sums in first-seen order; fallback: sorted cells with run numbers as keys.
+    // Reused buffers. Fast path: every point's linear key (keys_), an open-addressing table
+    // (key -> voxel slot) and per-voxel sums in first-seen order; fallback: sorted cells with run
+    // numbers as keys (keys_ again).
     struct VoxelSum
     {
         std::uint64_t key;
