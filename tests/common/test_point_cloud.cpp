@@ -188,6 +188,49 @@ TEST(KdTree, ChainedBoundedKnnAnswersExactlyAsUnboundedSearch)
     for (std::size_t j = 0; j < n; j++) EXPECT_EQ(idx2[j], idx[j]);
 }
 
+TEST(KdTree, AMovedTreeReboundToTheSwappedCloudAnswersAsAFreshBuild)
+{
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> U(-5, 5);
+    locus::PointCloud a, other;
+    for (int i = 0; i < 3000; i++) a.push_back(U(rng), U(rng), U(rng));
+    for (int i = 0; i < 10; i++) other.push_back(U(rng), U(rng), U(rng));
+    locus::KdTree built(&a);
+    // The points go to another object (as the odometry swaps a scan into its previous-scan
+    // buffer) and the tree moves with them: no rebuild.
+    locus::PointCloud kept;
+    std::swap(kept, a);
+    locus::KdTree moved = std::move(built);
+    moved.rebind(&kept);
+    EXPECT_EQ(moved.cloud(), &kept);
+    EXPECT_EQ(moved.indexedPoints(), kept.size());
+    const locus::KdTree fresh(&kept);
+    EXPECT_EQ(moved.leafOrder(), fresh.leafOrder());
+    for (int q = 0; q < 200; q++)
+    {
+        const float p[3] = {U(rng), U(rng), U(rng)};
+        std::uint32_t i1[20], i2[20], n1 = 0, n2 = 0;
+        float d1[20], d2[20], e1 = 0, e2 = 0;
+        ASSERT_EQ(moved.knn(p, 20, i1, d1), 20u);
+        ASSERT_EQ(fresh.knn(p, 20, i2, d2), 20u);
+        for (int j = 0; j < 20; j++)
+        {
+            EXPECT_EQ(i1[j], i2[j]);
+            EXPECT_EQ(d1[j], d2[j]);
+        }
+        ASSERT_EQ(moved.nearest(p, 0.25f, n1, e1), fresh.nearest(p, 0.25f, n2, e2));
+        EXPECT_EQ(n1, n2);
+        EXPECT_EQ(e1, e2);
+    }
+    // A cloud with another point count, or a tree never built: refused with the counts named.
+    EXPECT_THROW(moved.rebind(&other), locus::Error);
+    EXPECT_THROW(moved.rebind(nullptr), locus::Error);
+    locus::KdTree empty;
+    EXPECT_EQ(empty.indexedPoints(), 0u);
+    EXPECT_THROW(empty.rebind(&kept), locus::Error);
+    EXPECT_EQ(moved.cloud(), &kept);  // a refused rebind leaves the tree as it was
+}
+
 #include <locus/common/ThreadPool.h>
 
 TEST(ThreadPool, CoversEveryIndexOnceForAnyThreadCount)

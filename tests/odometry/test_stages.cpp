@@ -1,5 +1,6 @@
 // Unit tests of the pipeline stages of LidarOdometry: MotionPrior, KeyframeMap, ScanMatcher.
 #include <gtest/gtest.h>
+#include <locus/common/Error.h>
 #include <locus/common/Trajectory.h>
 #include <locus/odometry/KeyframeMap.h>
 #include <locus/odometry/MotionPrior.h>
@@ -379,6 +380,25 @@ TEST(ScanMatcher, ScanToScanRecoversAKnownStepAndRejectsImplausibleOnes)
     EXPECT_FALSE(st.s2sRejected);
     EXPECT_GT(st.s2sIterations, 0);
     EXPECT_LT((d.translation() - step.translation()).norm(), 2e-3);
+
+    // The previous scan's own tree (the normals' one, Scan::tree) handed over instead of a build:
+    // bit-identical steps; a tree over other points is refused.
+    {
+        locus::ScanMatcher reuse(p);
+        locus::PointCloud prev2 = room;
+        locus::KdTree tree(&prev2);
+        locus::RegistrationSource src(prev2);
+        reuse.keepAsPrevious(prev2, src, std::move(tree));
+        locus::ScanStats st3;
+        const Eigen::Isometry3d d3 = reuse.scanToScan(cur, 0.1, predicted, st3);
+        EXPECT_TRUE(d3.matrix() == d.matrix());
+        EXPECT_EQ(st3.s2sIterations, st.s2sIterations);
+        locus::PointCloud few = locus::test::syntheticRoom(7, 10);
+        locus::KdTree wrong(&few);
+        locus::PointCloud prev3 = room;
+        locus::RegistrationSource src3(prev3);
+        EXPECT_THROW(reuse.keepAsPrevious(prev3, src3, std::move(wrong)), locus::Error);
+    }
 
     // Over the step threshold: rejected, the prediction is kept.
     p.scanToScan.maxSpeed = 1.0;  // 0.1 m over the 0.1 s step

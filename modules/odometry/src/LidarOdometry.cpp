@@ -149,7 +149,7 @@ bool LidarOdometry::processCycleLocked(const CallbackStart& start)
     RegistrationSource source(scan_.cloud);
     ScanStats st = registerScanLocked(scan_, source, start);
     // The scan becomes the scan-to-scan target of the next one (normals kept).
-    matcher_.keepAsPrevious(scan_.cloud, source);
+    matcher_.keepAsPrevious(scan_.cloud, source, std::move(scan_.tree));
     havePrev_ = true;
     prevScanStamp_ = stamp;
     prevStamp_ = stamp + scan_.referenceOffset;

@@ -1,9 +1,11 @@
+#include <locus/common/Error.h>
 #include <locus/common/Statistics.h>
 #include <locus/odometry/ScanMatcher.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace locus
@@ -197,10 +199,16 @@ bool ScanMatcher::acceptable(const MapCall& call, const RegistrationResult& r,
     return in.consistent;
 }
 
-void ScanMatcher::keepAsPrevious(PointCloud& cloud, RegistrationSource& source)
+void ScanMatcher::keepAsPrevious(PointCloud& cloud, RegistrationSource& source, KdTree tree)
 {
+    if (tree.indexedPoints() != 0 && tree.indexedPoints() != cloud.size())
+        throw Error("ScanMatcher::keepAsPrevious: the tree indexes " +
+                    std::to_string(tree.indexedPoints()) + " points, the scan has " +
+                    std::to_string(cloud.size()));  // before the swap: the target stays as it was
     std::swap(previousCloud_, cloud);
-    previous_.reset(previousCloud_);  // the normals are kept: computed once per scan
+    // The normals are kept (computed once per scan), and so is their tree: a second build over
+    // the same points was ~0.15 ms per scan of serial time.
+    previous_.reset(previousCloud_, std::move(tree));
     if (source.hasCovariances()) previous_.setCovariances(source.releaseCovariances());
 }
 

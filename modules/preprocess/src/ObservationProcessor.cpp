@@ -308,6 +308,7 @@ bool ObservationProcessor::process(const mrpt::obs::CObservation& obs, PointClou
 {
     const auto t0 = Clock::now();
     Eigen::Vector3f sensorOrigin;
+    treeOwner_ = TreeOwner::None;
     if (!toBody(obs, sensor_, sensorOrigin))
     {
         outBody.clear();
@@ -379,13 +380,23 @@ void ObservationProcessor::bodySteps(const PointCloud& bodyCloud, const Eigen::V
 
     t = Clock::now();
     stats_.degenerate_normals = 0;
+    treeOwner_ = TreeOwner::None;
     if (params_.compute_normals)
     {
         NormalEstimator& normals = planarNormals ? planarNormals_ : normals_;
         normals.compute(outBody, viewpoint);
         stats_.degenerate_normals = normals.degenerateCount();
+        treeOwner_ = planarNormals ? TreeOwner::Planar : TreeOwner::Spatial;
     }
     stats_.t_normals_ms = msSince(t);
+}
+
+KdTree ObservationProcessor::releaseOutputTree()
+{
+    const TreeOwner owner = treeOwner_;
+    treeOwner_ = TreeOwner::None;
+    if (owner == TreeOwner::None) return KdTree();
+    return (owner == TreeOwner::Planar ? planarNormals_ : normals_).releaseTree();
 }
 
 }  // namespace locus

@@ -96,6 +96,7 @@ void ScanAssembler::finish(const std::optional<SweepMotion>& sweep, Scan& out)
     out.referenceOffset = deskewed ? ref : 0.0;
     out.sweep = deskewed ? *sweep : SweepMotion{};
     processor_.processBodyCloud(merged_.body, merged_.viewpoint, out.cloud, cyclePlanar_);
+    out.tree = processor_.releaseOutputTree();
     out.planarSensor = cyclePlanar_;
     out.stamp = merged_.stamp;
     out.rawPoints = cycleRawPoints_;

@@ -13,4 +13,20 @@ void CloudTarget::reset(const PointCloud& cloud)
     covs_.clear();
 }
 
+void CloudTarget::reset(const PointCloud& cloud, KdTree tree)
+{
+    if (tree.indexedPoints() == 0)
+    {
+        reset(cloud);
+        return;
+    }
+    if (!cloud.hasNormals() && !cloud.empty())
+        throw Error(
+            "CloudTarget: the target cloud has no normals (compute them once per scan first)");
+    tree.rebind(&cloud);  // throws on a different point count
+    cloud_ = &cloud;
+    tree_ = std::move(tree);
+    covs_.clear();
+}
+
 }  // namespace locus

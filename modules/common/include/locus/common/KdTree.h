@@ -1,4 +1,5 @@
 #pragma once
+#include <locus/common/Error.h>
 #include <locus/common/PointCloud.h>
 
 #include <cmath>
@@ -6,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <nanoflann.hpp>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -153,7 +155,8 @@ class NeighbourSearch
 };
 
 /// nanoflann (1.4 API) k-d tree over the x/y/z arrays of a PointCloud. The cloud must outlive the
-/// tree and must not change size without rebuild(). Queries are const and thread-safe.
+/// tree and must not change size without rebuild(). Queries are const and thread-safe. Movable:
+/// the index refers to an adaptor on the heap, which a move carries along.
 class KdTree
 {
    public:
@@ -166,12 +169,26 @@ class KdTree
     /// (Re)builds the index over `cloud` (O(N log N)).
     void build(const PointCloud* cloud, std::size_t leafMaxSize = 20)
     {
-        adaptor_.cloud = cloud;
-        index_ = std::make_unique<Index>(3, adaptor_,
+        if (!adaptor_) adaptor_ = std::make_unique<Adaptor>();
+        adaptor_->cloud = cloud;
+        index_ = std::make_unique<Index>(3, *adaptor_,
                                          nanoflann::KDTreeSingleIndexAdaptorParams(leafMaxSize));
     }
-    bool valid() const { return index_ && adaptor_.cloud && adaptor_.cloud->size() > 0; }
-    const PointCloud* cloud() const { return adaptor_.cloud; }
+    /// Points the built index at `cloud`, which must hold exactly the points the tree was built
+    /// over, in the same order (the same cloud after a swap or a move): no rebuild. The caller
+    /// vouches for the points; a different point count throws.
+    void rebind(const PointCloud* cloud)
+    {
+        const std::size_t n = cloud ? cloud->size() : 0;
+        if (!index_ || n != indexedPoints())
+            throw Error("KdTree::rebind: the tree indexes " + std::to_string(indexedPoints()) +
+                        " points, the cloud has " + std::to_string(n));
+        adaptor_->cloud = cloud;
+    }
+    bool valid() const { return index_ && adaptor_->cloud && adaptor_->cloud->size() > 0; }
+    const PointCloud* cloud() const { return adaptor_ ? adaptor_->cloud : nullptr; }
+    /// Points indexed (0 when never built).
+    std::size_t indexedPoints() const { return index_ ? index_->vAcc.size() : 0; }
 
     /// k nearest neighbours: fills idx/dist2 (capacity k), returns how many were found (<= k).
     /// (An unbounded BoundedKnnResultSet: nanoflann's KNNResultSet answer, ties included.)
@@ -241,7 +258,7 @@ class KdTree
         nanoflann::L2_Simple_Adaptor<float, Adaptor, float, std::uint32_t>, Adaptor, 3,
         std::uint32_t>;
 
-    Adaptor adaptor_;
+    std::unique_ptr<Adaptor> adaptor_;  ///< on the heap: index_ keeps a reference to it
     std::unique_ptr<Index> index_;
 };
 

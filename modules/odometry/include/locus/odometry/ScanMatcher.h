@@ -51,8 +51,9 @@ class ScanMatcher
                        const MotionPrediction& predicted, const MotionPrediction& fallback,
                        const std::optional<GravityPrior>& gravity, ScanStats& st);
     /// The scan (with its classic-GICP covariances, if computed) becomes the scan-to-scan target
-    /// of the next one: `cloud` is swapped with the previous one's buffer (reused).
-    void keepAsPrevious(PointCloud& cloud, RegistrationSource& source);
+    /// of the next one: `cloud` is swapped with the previous one's buffer (reused). `tree`, when
+    /// built (Scan::tree), indexes `cloud`'s points and becomes the target's index unrebuilt.
+    void keepAsPrevious(PointCloud& cloud, RegistrationSource& source, KdTree tree = KdTree());
     /// Registration in SE(2) for the next scans (OdometryParams::planar, decided per scan).
     void setPlanar(bool planar) { planar_ = planar; }
     /// The scan-to-scan target: the last scan given to keepAsPrevious (body frame, normals).

@@ -94,6 +94,9 @@ class NormalEstimator
     const std::vector<float>& curvature() const { return curvature_; }
     /// The tree built by compute(cloud, viewpoint): valid while that cloud's points are unchanged.
     const KdTree& tree() const { return tree_; }
+    /// Hands that tree over (the next compute(cloud, viewpoint) builds a new one): a consumer that
+    /// indexes the same points (the scan-to-scan target) need not build it again.
+    KdTree releaseTree() { return std::move(tree_); }
 
     const NormalEstimatorParams& params() const { return params_; }
 

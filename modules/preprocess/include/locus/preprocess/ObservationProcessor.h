@@ -111,6 +111,9 @@ class ObservationProcessor
     const ObservationProcessorParams& params() const { return params_; }
     const AdaptiveVoxelFilter& voxelFilter() const { return voxel_; }
     const NormalEstimator& normalEstimator() const { return normals_; }
+    /// Hands over the k-d tree the last processBodyCloud built over its output to estimate the
+    /// normals (NormalEstimator::releaseTree); an empty tree without normals or when taken.
+    KdTree releaseOutputTree();
     /// Restarts the adaptive voxel controller (e.g. at the start of a new sequence).
     void reset() { voxel_.reset(); }
 
@@ -123,6 +126,13 @@ class ObservationProcessor
     AdaptiveVoxelFilter voxel_;
     NormalEstimator normals_;
     NormalEstimator planarNormals_;  // 2D scanners
+    /// The estimator whose tree indexes the last output (a flag, not a pointer: movable).
+    enum class TreeOwner
+    {
+        None,
+        Spatial,
+        Planar
+    } treeOwner_ = TreeOwner::None;
     PointCloud sensor_;
     PreprocessStats stats_;
 };

@@ -63,6 +63,9 @@ struct Scan
     /// Every lidar of the cycle is a 2D scanner (ObservationProcessor::isPlanarScanner): its
     /// normals lie in the plane, and the odometry registers it in SE(2) (params `planar: auto`).
     bool planarSensor = false;
+    /// The k-d tree the normals were estimated with, over `cloud` (empty without normals): the
+    /// scan-to-scan target reuses it instead of building its own (KdTree::rebind after a move).
+    KdTree tree;
 };
 
 /// The front-end of the odometry (LOCUS 2.0 steps 1-5): MRPT lidar observation -> points in the

@@ -39,6 +39,10 @@ class CloudTarget final : public RegistrationTarget
     /// Keeps a reference to `cloud` (must outlive this object) and builds the k-d tree.
     explicit CloudTarget(const PointCloud& cloud) { reset(cloud); }
     void reset(const PointCloud& cloud);
+    /// The same with `tree`, built over exactly these points in this order (e.g. by the normal
+    /// estimator, for the cloud before a swap or a move): it is rebound to `cloud`, not rebuilt.
+    /// An empty tree (never built) is built here; a tree over a different number of points throws.
+    void reset(const PointCloud& cloud, KdTree tree);
     /// Classic GICP: per-point covariances (size() entries).
     void setCovariances(std::vector<Eigen::Matrix3d> covs) { covs_ = std::move(covs); }
 
