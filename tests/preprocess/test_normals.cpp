@@ -359,6 +359,91 @@ TEST(NormalEstimator, RefineReplacesTheListedNormalsKeepingTheirSign)
     EXPECT_EQ(threaded.tilt, floor.tilt);
 }
 
+TEST(NormalEstimator, RefineWithKnownNeighboursIsBitIdenticalAndUsesTheRows)
+{
+    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
+    locus::PointCloud scan = locus::test::readPcdXYZIBinary(
+        locus::test::dataPath("udacity_kitti_raw_hdl64/data_1/0000000000.pcd"));
+    locus::RangeFilter().filter(scan);
+    locus::AdaptiveVoxelFilterParams vp;
+    vp.n_desired = 5000;
+    locus::AdaptiveVoxelFilter vf(vp);
+    locus::PointCloud cloud;
+    vf.filter(scan, cloud);
+    ASSERT_GT(cloud.size(), 4000u);
+    locus::NormalEstimatorParams p;
+    p.support_radius = true;
+    locus::NormalEstimator(p).compute(cloud, Eigen::Vector3f(0, 0, 0));
+    // More local neighbourhoods (k 20 -> 12): refine takes a normal whose support is smaller.
+    locus::NormalEstimatorParams rp = p;
+    rp.k = 12;
+    std::vector<std::uint32_t> which;
+    for (std::uint32_t i = 0; i < cloud.size(); i += 3) which.push_back(i);
+    locus::KdTree tree(&cloud);
+    locus::PointCloud searched = cloud, reused = cloud, wrong = cloud;
+    const locus::KdTree treeS(&searched), treeR(&reused), treeW(&wrong);  // one per copy
+    const std::size_t changed = locus::NormalEstimator(rp).refine(searched, treeS, which);
+    ASSERT_GT(changed, which.size() / 2);
+    // Rows for every other listed point, found as the estimator would search.
+    locus::KnownNeighbours known;
+    known.reset(12, cloud.size());
+    std::uint32_t idx[12];
+    float d2[12];
+    for (std::size_t j = 0; j < which.size(); j += 2)
+    {
+        const std::uint32_t i = which[j];
+        const float q[3] = {cloud.x[i], cloud.y[i], cloud.z[i]};
+        known.add(i, idx, d2, tree.knn(q, 12, idx, d2));
+    }
+    EXPECT_EQ(known.rows(), (which.size() + 1) / 2);
+    EXPECT_EQ(locus::NormalEstimator(rp).refine(reused, treeR, which, known), changed);
+    EXPECT_EQ(reused.nx, searched.nx);
+    EXPECT_EQ(reused.ny, searched.ny);
+    EXPECT_EQ(reused.nz, searched.nz);
+    EXPECT_EQ(reused.support, searched.support);
+    // The rows are what is used: a refined point with a row, given the neighbourhood of a point
+    // 20 m away, ends up other than the search made it; every other point as searched.
+    std::size_t ja = 0;
+    while (ja < which.size() && searched.support[which[ja]] == cloud.support[which[ja]]) ja += 2;
+    ASSERT_LT(ja, which.size());
+    const std::uint32_t a = which[ja];
+    std::uint32_t far = a;
+    for (const std::uint32_t i : which)
+        if ((cloud.pointd(i) - cloud.pointd(a)).norm() > 20.0)
+        {
+            far = i;
+            break;
+        }
+    ASSERT_NE(far, a);
+    const float qf[3] = {cloud.x[far], cloud.y[far], cloud.z[far]};
+    known.add(a, idx, d2, tree.knn(qf, 12, idx, d2));  // replaces a's row
+    EXPECT_EQ(known.rows(), (which.size() + 1) / 2);
+    locus::NormalEstimator(rp).refine(wrong, treeW, which, known);
+    EXPECT_NE(wrong.support[a], searched.support[a]);
+    for (const std::uint32_t i : which)
+    {
+        if (i != a)
+        {
+            EXPECT_EQ(wrong.support[i], searched.support[i]) << i;
+        }
+    }
+    // Rows for another k or another cloud are refused, naming both.
+    locus::KnownNeighbours otherK;
+    otherK.reset(20, cloud.size());
+    EXPECT_THROW(locus::NormalEstimator(rp).refine(reused, treeR, which, otherK), locus::Error);
+    locus::KnownNeighbours otherCloud;
+    otherCloud.reset(12, cloud.size() + 1);
+    EXPECT_THROW(locus::NormalEstimator(rp).refine(reused, treeR, which, otherCloud), locus::Error);
+    EXPECT_THROW(known.add(std::uint32_t(cloud.size()), idx, d2, 20), locus::Error);
+    EXPECT_THROW(known.add(0, idx, d2, 13), locus::Error);
+    const std::uint32_t* ri = nullptr;
+    const float* rd = nullptr;
+    std::size_t rf = 0;
+    EXPECT_FALSE(known.find(which[1], ri, rd, rf));
+    ASSERT_TRUE(known.find(which[2], ri, rd, rf));
+    EXPECT_EQ(rf, 12u);
+}
+
 TEST(NormalEstimator, SupportIsTheDistanceToTheFarthestNeighbour)
 {
     // A 0.1 m grid on z = 0: an interior point's 5 nearest (itself included) are itself and its

@@ -70,11 +70,15 @@ enum class RefineSet
 /// point inside the map surrounds it. With radii, only points whose normal came from a wider
 /// neighbourhood than the map's at the added point are estimated (refine() keeps the others).
 /// `search`: an index over `out`'s points (a snapshot's own tree, also for a copy of its cloud);
-/// null: a k-d tree is built here.
+/// null: a k-d tree is built here. `known` (with `search`): the fresh points' neighbours, filled
+/// by the Fresh pass (and used by its refine) and read by an Around pass over the same points
+/// and index, which then searches again only around them. Each answer is the search's own, so
+/// the results are those without it.
 void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fresh,
                          const LocalMapParams& p, RefineSet set,
-                         const NeighbourSearch* search = nullptr)
+                         const NeighbourSearch* search = nullptr, KnownNeighbours* known = nullptr)
 {
+    if (known && set == RefineSet::Fresh) known->reset(0, 0);  // nothing stale survives
     if (p.refineNormalsK <= 0 || fresh.empty() || out.size() < 3) return;
     // A 2D laser's map (NormalEstimatorParams::planar: every normal exactly in the x-y plane) is
     // refined with the same 2D PCA and the 2D neighbourhood size: the 3D PCA of points in one
@@ -102,16 +106,30 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
         priority.assign(out.size(), 0.0f);
         for (const std::uint32_t f : fresh) priority[f] = -1.0f;
     }
+    if (!search) known = nullptr;
+    // Around: the Fresh pass's answers, when it left them for these very points.
+    const bool reuse = known && set == RefineSet::Around && known->k() == k &&
+                       known->points() == out.size() && known->rows() == fresh.size();
+    if (known && set == RefineSet::Fresh) known->reset(k, out.size());
     KnnChain chain;  // the fresh points come in voxel order: each bounds the next one's search
     for (const std::uint32_t f : fresh)
     {
-        const float q[3] = {out.x[f], out.y[f], out.z[f]};
-        const float bound2 = chain.bound2(q);
-        const std::size_t n = search ? search->knn(q, k, bound2, idx.data(), d2.data())
-                                     : own.knn(q, k, bound2, idx.data(), d2.data());
-        chain.record(q, n, k, d2.data());
+        const std::uint32_t* ni = idx.data();
+        const float* nd = d2.data();
+        std::size_t n = 0;
+        if (!(reuse && known->find(f, ni, nd, n)))
+        {
+            ni = idx.data();
+            nd = d2.data();
+            const float q[3] = {out.x[f], out.y[f], out.z[f]};
+            const float bound2 = chain.bound2(q);
+            n = search ? search->knn(q, k, bound2, idx.data(), d2.data())
+                       : own.knn(q, k, bound2, idx.data(), d2.data());
+            chain.record(q, n, k, d2.data());
+            if (known && set == RefineSet::Fresh) known->add(f, idx.data(), d2.data(), n);
+        }
         if (n == 0) continue;
-        const float local = std::sqrt(d2[n - 1]);
+        const float local = std::sqrt(nd[n - 1]);
         const auto wider = [&](std::uint32_t i) { return !withSupport || out.support[i] > local; };
         if (set == RefineSet::Fresh)
         {
@@ -120,7 +138,7 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
         }
         for (std::size_t j = 0; j < n; j++)
         {
-            const std::uint32_t i = idx[j];
+            const std::uint32_t i = ni[j];
             if (priority[i] < 0.0f || !wider(i)) continue;
             if (priority[i] == 0.0f) which.push_back(i);
             const float r = withSupport && local > 0.0f ? out.support[i] / local : 1.0f;
@@ -148,7 +166,9 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
     np.support_radius = out.hasSupport();
     np.planar = planar;
     NormalEstimator est(np);
-    if (search)
+    if (search && known && set == RefineSet::Fresh)
+        est.refine(out, *search, which, *known);  // the answers just found, not searched again
+    else if (search)
         est.refine(out, *search, which);
     else
         est.refine(out, own, which);
@@ -406,7 +426,7 @@ void DoubleBufferedMap::workerLoop()
         // served (the scans register against them next), on the snapshot's own tree; the
         // neighbourhoods around them after it is served (below).
         const MapSnapshot::Finish refineAdded = [this](PointCloud& c, const MapSnapshot& s)
-        { refineNormalsAround(c, fresh_, params_, RefineSet::Fresh, &s); };
+        { refineNormalsAround(c, fresh_, params_, RefineSet::Fresh, &s, &freshNeighbours_); };
         std::shared_ptr<const MapSnapshot> built = std::make_shared<MapSnapshot>(
             buildCloud(baseCloud, running_.added, running_.keep, running_.removals, params_,
                        fresh_),
@@ -459,7 +479,8 @@ void DoubleBufferedMap::workerLoop()
             lk.unlock();
             const double rcpu0 = threadCpuSeconds();
             PointCloud refined = built->cloud();  // the same points: the snapshot's tree serves
-            refineNormalsAround(refined, fresh_, params_, RefineSet::Around, built.get());
+            refineNormalsAround(refined, fresh_, params_, RefineSet::Around, built.get(),
+                                &freshNeighbours_);
             const double rcpu = threadCpuSeconds() - rcpu0;
             lk.lock();
             refinedBase_ = std::move(refined);

@@ -43,6 +43,16 @@ Eigen::Matrix3d covarianceOf(const PointCloud& c, const std::uint32_t* idx, std:
     return cov / double(n);
 }
 
+/// The first n of k nearest neighbours (sorted by distance) inside `radius` when > 0.
+std::size_t insideRadius(const float* d2, std::size_t n, double radius)
+{
+    if (!(radius > 0)) return n;
+    const double r2 = radius * radius;
+    std::size_t m = 0;
+    while (m < n && double(d2[m]) <= r2) m++;
+    return m;
+}
+
 /// k nearest neighbours of point i, restricted to `radius` when > 0. Returns the count. `chain`
 /// (the previous query's answer) bounds the search; it is updated with this one's.
 template <class Search>
@@ -50,17 +60,9 @@ std::size_t neighbours(const PointCloud& c, const Search& tree, std::size_t i, s
                        double radius, KnnChain& chain, std::uint32_t* idx, float* d2)
 {
     const float q[3] = {c.x[i], c.y[i], c.z[i]};
-    std::size_t n = tree.knn(q, k, chain.bound2(q), idx, d2);
+    const std::size_t n = tree.knn(q, k, chain.bound2(q), idx, d2);
     chain.record(q, n, k, d2);
-    if (radius > 0)
-    {
-        // knn results are sorted by distance: keep the prefix inside the radius.
-        const double r2 = radius * radius;
-        std::size_t m = 0;
-        while (m < n && double(d2[m]) <= r2) m++;
-        n = m;
-    }
-    return n;
+    return insideRadius(d2, n, radius);
 }
 
 void requireTree(const PointCloud& cloud, const KdTree& tree, const char* who)
@@ -131,12 +133,19 @@ bool NormalEstimator::estimateAt(const PointCloud& cloud, const Search& tree, st
                                  PointScratch& w, Eigen::Vector3d& nrm, float& tilt,
                                  float& curvature, float& support) const
 {
-    // PCA of the neighbourhood (class comment); nrm unoriented, tilt and curvature when asked.
     const std::size_t m = neighbours(cloud, tree, i, std::size_t(params_.k), params_.radius,
                                      w.chain, w.idx.data(), w.d2.data());
+    return estimateFrom(cloud, w.idx.data(), w.d2.data(), m, nrm, tilt, curvature, support);
+}
+
+bool NormalEstimator::estimateFrom(const PointCloud& cloud, const std::uint32_t* idx,
+                                   const float* d2, std::size_t m, Eigen::Vector3d& nrm,
+                                   float& tilt, float& curvature, float& support) const
+{
+    // PCA of the neighbourhood (class comment); nrm unoriented, tilt and curvature when asked.
     if (m < 3) return false;
-    support = std::sqrt(w.d2[m - 1]);  // knn results are sorted by distance
-    const Eigen::Matrix3d cov = covarianceOf(cloud, w.idx.data(), m);
+    support = std::sqrt(d2[m - 1]);  // knn results are sorted by distance
+    const Eigen::Matrix3d cov = covarianceOf(cloud, idx, m);
     if (params_.planar)
     {
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
@@ -235,6 +244,34 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
 std::size_t NormalEstimator::refine(PointCloud& cloud, const NeighbourSearch& tree,
                                     const std::vector<std::uint32_t>& which)
 {
+    return refineWith(cloud, tree, which, nullptr);
+}
+
+std::size_t NormalEstimator::refine(PointCloud& cloud, const NeighbourSearch& search,
+                                    const std::vector<std::uint32_t>& which,
+                                    const KnownNeighbours& known)
+{
+    if (known.k() != std::size_t(params_.k) || known.points() != cloud.size())
+        throw Error("NormalEstimator::refine: the known neighbours are for k = " +
+                    std::to_string(known.k()) + " over " + std::to_string(known.points()) +
+                    " points, the estimator has k = " + std::to_string(params_.k) +
+                    " and the cloud " + std::to_string(cloud.size()) + " points");
+    return refineWith(cloud, search, which, &known);
+}
+
+std::size_t NormalEstimator::refine(PointCloud& cloud, const KdTree& tree,
+                                    const std::vector<std::uint32_t>& which,
+                                    const KnownNeighbours& known)
+{
+    requireTree(cloud, tree, "NormalEstimator::refine");
+    return refine(cloud, KdTreeSearch(tree), which, known);
+}
+
+template <class Search>
+std::size_t NormalEstimator::refineWith(PointCloud& cloud, const Search& tree,
+                                        const std::vector<std::uint32_t>& which,
+                                        const KnownNeighbours* known)
+{
     cloud.checkConsistent();
     requireTree(cloud, tree, "NormalEstimator::refine");
     if (!cloud.hasNormals() && !cloud.empty())
@@ -249,18 +286,27 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const NeighbourSearch& tr
     // Results first, written after every estimate (the neighbourhoods read positions only, but
     // a chunk must not see another chunk's new normals: bit-identical for any thread count).
     refined_.resize(which.size());
-    pool_->parallelFor(which.size(),
-                       [&](std::size_t begin, std::size_t end)
-                       {
-                           PointScratch w(std::size_t(params_.k));
-                           for (std::size_t j = begin; j < end; j++)
-                           {
-                               Refined& r = refined_[j];
-                               float curv = 0.0f;
-                               r.ok = estimateAt(cloud, tree, which[j], w, r.n, r.tilt, curv,
-                                                 r.support);
-                           }
-                       });
+    pool_->parallelFor(
+        which.size(),
+        [&](std::size_t begin, std::size_t end)
+        {
+            PointScratch w(std::size_t(params_.k));
+            for (std::size_t j = begin; j < end; j++)
+            {
+                Refined& r = refined_[j];
+                float curv = 0.0f;
+                const std::uint32_t* idx = nullptr;
+                const float* d2 = nullptr;
+                std::size_t found = 0;
+                if (known && known->find(which[j], idx, d2, found))
+                {
+                    const std::size_t m = insideRadius(d2, found, params_.radius);
+                    r.ok = estimateFrom(cloud, idx, d2, m, r.n, r.tilt, curv, r.support);
+                    continue;
+                }
+                r.ok = estimateAt(cloud, tree, which[j], w, r.n, r.tilt, curv, r.support);
+            }
+        });
     std::size_t changed = 0;
     for (std::size_t j = 0; j < which.size(); j++)
     {
@@ -282,6 +328,50 @@ std::size_t NormalEstimator::refine(PointCloud& cloud, const NeighbourSearch& tr
         changed++;
     }
     return changed;
+}
+
+void KnownNeighbours::reset(std::size_t k, std::size_t points)
+{
+    k_ = k;
+    row_.assign(points, -1);
+    idx_.clear();
+    d2_.clear();
+    found_.clear();
+}
+
+void KnownNeighbours::add(std::uint32_t i, const std::uint32_t* idx, const float* d2,
+                          std::size_t found)
+{
+    if (i >= row_.size())
+        throw Error("KnownNeighbours::add: point " + std::to_string(i) + " of a cloud of " +
+                    std::to_string(row_.size()));
+    if (found > k_)
+        throw Error("KnownNeighbours::add: " + std::to_string(found) +
+                    " neighbours, k = " + std::to_string(k_));
+    std::size_t r = found_.size();
+    if (row_[i] >= 0)
+        r = std::size_t(row_[i]);
+    else
+    {
+        row_[i] = std::int32_t(r);
+        found_.push_back(0);
+        idx_.resize(idx_.size() + k_);
+        d2_.resize(d2_.size() + k_);
+    }
+    std::copy(idx, idx + found, idx_.begin() + std::ptrdiff_t(r * k_));
+    std::copy(d2, d2 + found, d2_.begin() + std::ptrdiff_t(r * k_));
+    found_[r] = std::uint32_t(found);
+}
+
+bool KnownNeighbours::find(std::uint32_t i, const std::uint32_t*& idx, const float*& d2,
+                           std::size_t& found) const
+{
+    if (i >= row_.size() || row_[i] < 0) return false;
+    const std::size_t r = std::size_t(row_[i]);
+    idx = idx_.data() + r * k_;
+    d2 = d2_.data() + r * k_;
+    found = found_[r];
+    return true;
 }
 
 void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,

@@ -2,6 +2,7 @@
 #include <locus/maps/MapInspection.h>
 #include <locus/maps/MapSnapshot.h>
 #include <locus/maps/SlidingWindow.h>
+#include <locus/preprocess/NormalEstimator.h>
 
 #include <condition_variable>
 #include <cstdint>
@@ -134,6 +135,9 @@ class DoubleBufferedMap
     // params.refineNormalsK: the worker's list of the last rebuild's new points, and the copy of
     // the snapshot refinedFor_ with the normals refined around them (the next rebuild's base).
     std::vector<std::uint32_t> fresh_;
+    /// The new points' k nearest neighbours on the newest snapshot, found by the pass that
+    /// refines them and reused by the pass around them (same points, same tree: same answers).
+    KnownNeighbours freshNeighbours_;
     bool refining_ = false;
     PointCloud refinedBase_;
     std::shared_ptr<const MapSnapshot> refinedFor_;

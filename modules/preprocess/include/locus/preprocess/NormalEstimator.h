@@ -34,6 +34,34 @@ struct NormalEstimatorParams
     bool support_radius = false;
 };
 
+/// k-nearest-neighbour answers already found for some points of a cloud (a pass that needed
+/// them anyway, e.g. a local map's refinement choosing whom to refine): NormalEstimator::refine
+/// uses a point's row instead of searching again. Rows hold exactly what the search answered
+/// (KdTree::knn / NeighbourSearch::knn with the estimator's k: nearest first), so the estimate is
+/// the same bit for bit.
+class KnownNeighbours
+{
+   public:
+    /// Forgets every row; rows of k neighbours for a cloud of `points` points follow.
+    void reset(std::size_t k, std::size_t points);
+    /// Row of point i: its `found` (<= k) neighbours, nearest first. A point listed twice keeps
+    /// the last row.
+    void add(std::uint32_t i, const std::uint32_t* idx, const float* d2, std::size_t found);
+    /// Point i's row, or false when it has none (or i is outside the cloud given to reset()).
+    bool find(std::uint32_t i, const std::uint32_t*& idx, const float*& d2,
+              std::size_t& found) const;
+    std::size_t k() const { return k_; }
+    std::size_t points() const { return row_.size(); }
+    std::size_t rows() const { return found_.size(); }
+
+   private:
+    std::size_t k_ = 0;
+    std::vector<std::int32_t> row_;  // per point: its row, -1 without
+    std::vector<std::uint32_t> idx_;
+    std::vector<float> d2_;
+    std::vector<std::uint32_t> found_;
+};
+
 /// LOCUS 2.0, step 5: one unit normal per point from PCA of its k nearest neighbours, computed once
 /// per scan and stored in PointCloud::nx/ny/nz (normals then travel with the points).
 /// The normal is the eigenvector of the smallest eigenvalue of the neighbourhood covariance
@@ -84,6 +112,13 @@ class NormalEstimator
     /// order (e.g. a map snapshot's own tree, for a copy of its cloud).
     std::size_t refine(PointCloud& cloud, const NeighbourSearch& search,
                        const std::vector<std::uint32_t>& which);
+    /// Same, taking each listed point's neighbours from `known` where it has a row (the answer
+    /// `search` would give: same result) and searching for the others. Throws locus::Error when
+    /// `known` was filled for another k or another number of points.
+    std::size_t refine(PointCloud& cloud, const NeighbourSearch& search,
+                       const std::vector<std::uint32_t>& which, const KnownNeighbours& known);
+    std::size_t refine(PointCloud& cloud, const KdTree& tree,
+                       const std::vector<std::uint32_t>& which, const KnownNeighbours& known);
 
     /// Number of flagged points (too few neighbours or degenerate neighbourhood) in the last call.
     std::size_t degenerateCount() const { return degenerateCount_; }
@@ -114,6 +149,13 @@ class NormalEstimator
     template <class Search>
     bool estimateAt(const PointCloud& cloud, const Search& tree, std::size_t i, PointScratch& w,
                     Eigen::Vector3d& nrm, float& tilt, float& curvature, float& support) const;
+    /// The same from the k nearest neighbours of the point (`found` of them, nearest first).
+    bool estimateFrom(const PointCloud& cloud, const std::uint32_t* idx, const float* d2,
+                      std::size_t found, Eigen::Vector3d& nrm, float& tilt, float& curvature,
+                      float& support) const;
+    template <class Search>
+    std::size_t refineWith(PointCloud& cloud, const Search& search,
+                           const std::vector<std::uint32_t>& which, const KnownNeighbours* known);
     struct Refined
     {
         Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
