@@ -195,17 +195,28 @@ TEST(NeighbourhoodCovariances, PlanarNeighbourhoodHasNoSpreadAlongTheNormal)
     EXPECT_THROW(locus::computeNeighbourhoodCovariances(two, t2, 2, covs, 1), locus::Error);
 }
 
-TEST(NormalEstimator, BitIdenticalForOneAndTwoThreadsOnARealScan)
+namespace
 {
-    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
-    locus::PointCloud scan = locus::test::readPcdXYZIBinary(
-        locus::test::dataPath("udacity_kitti_raw_hdl64/data_1/0000000000.pcd"));
+constexpr const char* kHdl64Scan = "udacity_kitti_raw_hdl64/data_1/0000000000.pcd";
+
+/// The first udacity HDL-64E scan, range-filtered and voxelised to ~5000 points.
+locus::PointCloud voxelisedHdl64Scan()
+{
+    locus::PointCloud scan = locus::test::readPcdXYZIBinary(locus::test::dataPath(kHdl64Scan));
     locus::RangeFilter().filter(scan);
     locus::AdaptiveVoxelFilterParams vp;
     vp.n_desired = 5000;
     locus::AdaptiveVoxelFilter vf(vp);
-    locus::PointCloud a;
-    vf.filter(scan, a);
+    locus::PointCloud out;
+    vf.filter(scan, out);
+    return out;
+}
+}  // namespace
+
+TEST(NormalEstimator, BitIdenticalForOneAndTwoThreadsOnARealScan)
+{
+    LOCUS_REQUIRE_DATA(kHdl64Scan);
+    locus::PointCloud a = voxelisedHdl64Scan();
     ASSERT_GT(a.size(), 4000u);
     locus::PointCloud b = a, c3 = a;
     locus::NormalEstimatorParams p1, p2, p3;
@@ -361,15 +372,8 @@ TEST(NormalEstimator, RefineReplacesTheListedNormalsKeepingTheirSign)
 
 TEST(NormalEstimator, RefineWithKnownNeighboursIsBitIdenticalAndUsesTheRows)
 {
-    LOCUS_REQUIRE_DATA("udacity_kitti_raw_hdl64/data_1/0000000000.pcd");
-    locus::PointCloud scan = locus::test::readPcdXYZIBinary(
-        locus::test::dataPath("udacity_kitti_raw_hdl64/data_1/0000000000.pcd"));
-    locus::RangeFilter().filter(scan);
-    locus::AdaptiveVoxelFilterParams vp;
-    vp.n_desired = 5000;
-    locus::AdaptiveVoxelFilter vf(vp);
-    locus::PointCloud cloud;
-    vf.filter(scan, cloud);
+    LOCUS_REQUIRE_DATA(kHdl64Scan);
+    locus::PointCloud cloud = voxelisedHdl64Scan();
     ASSERT_GT(cloud.size(), 4000u);
     locus::NormalEstimatorParams p;
     p.support_radius = true;
