@@ -207,7 +207,7 @@ void ScanMatcher::keepAsPrevious(PointCloud& cloud, RegistrationSource& source, 
                     std::to_string(cloud.size()));  // before the swap: the target stays as it was
     std::swap(previousCloud_, cloud);
     // The normals are kept (computed once per scan), and so is their tree: a second build over
-    // the same points was ~0.15 ms per scan of serial time.
+    // the same points cost ~0.3 ms per HDL-64E scan at N_desired 3000, serial.
     previous_.reset(previousCloud_, std::move(tree));
     if (source.hasCovariances()) previous_.setCovariances(source.releaseCovariances());
 }

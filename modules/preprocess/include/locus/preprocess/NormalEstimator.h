@@ -127,7 +127,8 @@ class NormalEstimator
     /// Surface variation lambda_min / (lambda_0 + lambda_1 + lambda_2) in [0, 1/3] per point
     /// (0 = perfectly planar; 0 for flagged points); empty unless compute_curvature.
     const std::vector<float>& curvature() const { return curvature_; }
-    /// The tree built by compute(cloud, viewpoint): valid while that cloud's points are unchanged.
+    /// The tree built by compute(cloud, viewpoint): valid while that cloud's points are unchanged
+    /// and until releaseTree().
     const KdTree& tree() const { return tree_; }
     /// Hands that tree over (the next compute(cloud, viewpoint) builds a new one): a consumer that
     /// indexes the same points (the scan-to-scan target) need not build it again.
