@@ -117,10 +117,8 @@ void refineNormalsAround(PointCloud& out, const std::vector<std::uint32_t>& fres
         const std::uint32_t* ni = idx.data();
         const float* nd = d2.data();
         std::size_t n = 0;
-        if (!(reuse && known->find(f, ni, nd, n)))
+        if (!(reuse && known->find(f, ni, nd, n)))  // find leaves ni / nd as they were
         {
-            ni = idx.data();
-            nd = d2.data();
             const float q[3] = {out.x[f], out.y[f], out.z[f]};
             const float bound2 = chain.bound2(q);
             n = search ? search->knn(q, k, bound2, idx.data(), d2.data())

@@ -5,25 +5,18 @@ namespace locus
 {
 void CloudTarget::reset(const PointCloud& cloud)
 {
-    if (!cloud.hasNormals() && !cloud.empty())
-        throw Error(
-            "CloudTarget: the target cloud has no normals (compute them once per scan first)");
-    cloud_ = &cloud;
-    tree_.build(&cloud);
-    covs_.clear();
+    reset(cloud, KdTree());
 }
 
 void CloudTarget::reset(const PointCloud& cloud, KdTree tree)
 {
-    if (tree.indexedPoints() == 0)
-    {
-        reset(cloud);
-        return;
-    }
     if (!cloud.hasNormals() && !cloud.empty())
         throw Error(
             "CloudTarget: the target cloud has no normals (compute them once per scan first)");
-    tree.rebind(&cloud);  // throws on a different point count
+    if (tree.indexedPoints() == 0)
+        tree.build(&cloud);
+    else
+        tree.rebind(&cloud);  // throws on a different point count
     cloud_ = &cloud;
     tree_ = std::move(tree);
     covs_.clear();
