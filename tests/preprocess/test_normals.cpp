@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 #include <locus/common/Error.h>
+#include <locus/common/ThreadPool.h>
 #include <locus/preprocess/AdaptiveVoxelFilter.h>
 #include <locus/preprocess/NormalEstimator.h>
 #include <locus/preprocess/RangeFilter.h>
@@ -246,6 +247,17 @@ TEST(NormalEstimator, BitIdenticalForOneAndTwoThreadsOnARealScan)
     locus::computeNeighbourhoodCovariances(a, n1.tree(), 20, c2, 2);
     ASSERT_EQ(c1.size(), c2.size());
     for (std::size_t i = 0; i < c1.size(); i++) EXPECT_TRUE(c1[i] == c2[i]) << i;
+    // A caller's persistent pool, used twice (its workers kept between calls): the same values.
+    locus::ThreadPool pool(2);
+    for (int call = 0; call < 2; call++)
+    {
+        std::vector<Eigen::Matrix3d> cp;
+        locus::computeNeighbourhoodCovariances(a, n1.tree(), 20, cp, pool);
+        ASSERT_EQ(cp.size(), c1.size());
+        for (std::size_t i = 0; i < c1.size(); i++) EXPECT_TRUE(cp[i] == c1[i]) << i;
+    }
+    std::vector<Eigen::Matrix3d> bad;
+    EXPECT_THROW(locus::computeNeighbourhoodCovariances(a, n1.tree(), 2, bad, pool), locus::Error);
 }
 
 TEST(NormalEstimator, TiltVarianceMatchesTheSpreadOfTheNormalsOverNoise)

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <locus/common/Error.h>
 #include <locus/preprocess/NormalEstimator.h>
 #include <locus/registration/GicpCovariance.h>
 #include <locus/registration/Registration.h>
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "synthetic_scene.h"
@@ -810,4 +812,31 @@ TEST(Registration, ACycleOfCorrespondenceSetsEndsAtTheMeanOfItsPoses)
     // And it is a good estimate: within the noise of the true motion.
     EXPECT_LT((r.T.translation() - T.translation()).norm(), 0.02);
     EXPECT_LT(rotErrDeg(r.T, T), 0.2);
+}
+
+TEST(NeighbourhoodCovarianceCache, SameTargetServedOnceAndAnyThreadCountGivesTheSameCovariances)
+{
+    // Classic GICP against a map: the covariances of the target's points from their own
+    // neighbourhoods, computed on the cache's persistent pool; a second call with the same target
+    // returns the same object, a new target (or another thread count) recomputes them exactly as
+    // the one-off function does.
+    const locus::PointCloud room = locus::test::syntheticRoom(3, 300);
+    auto target = std::make_shared<const locus::CloudTarget>(room);
+    locus::NeighbourhoodCovarianceCache cache;
+    const auto a = cache.withCovariances(target, 20, 1e-3, 2);
+    EXPECT_EQ(cache.withCovariances(target, 20, 1e-3, 2).get(), a.get());
+    std::vector<Eigen::Matrix3d> expected;
+    locus::computeNeighbourhoodCovariances(room, target->tree(), 20, expected, 1);
+    auto again = std::make_shared<const locus::CloudTarget>(room);
+    const auto b = cache.withCovariances(again, 20, 1e-3, 1);
+    ASSERT_NE(b.get(), a.get());
+    ASSERT_EQ(expected.size(), room.size());
+    for (std::uint32_t i = 0; i < room.size(); i += 97)
+    {
+        const Eigen::Matrix3d reg = locus::regularizeCovariance(expected[i], 1e-3);
+        ASSERT_NE(a->covariance(i), nullptr);
+        EXPECT_TRUE(*a->covariance(i) == reg) << i;
+        EXPECT_TRUE(*b->covariance(i) == reg) << i;
+    }
+    EXPECT_THROW(cache.withCovariances(target, 20, 1e-3, 0), locus::Error);
 }

@@ -377,15 +377,21 @@ bool KnownNeighbours::find(std::uint32_t i, const std::uint32_t*& idx, const flo
 void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
                                      std::vector<Eigen::Matrix3d>& covs, int threads)
 {
-    if (k < 3)
-        throw Error("computeNeighbourhoodCovariances: k must be >= 3, got " + std::to_string(k));
     if (threads < 1)
         throw Error("computeNeighbourhoodCovariances: threads must be >= 1, got " +
                     std::to_string(threads));
+    ThreadPool pool(threads);
+    computeNeighbourhoodCovariances(cloud, tree, k, covs, pool);
+}
+
+void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
+                                     std::vector<Eigen::Matrix3d>& covs, ThreadPool& pool)
+{
+    if (k < 3)
+        throw Error("computeNeighbourhoodCovariances: k must be >= 3, got " + std::to_string(k));
     requireTree(cloud, tree, "computeNeighbourhoodCovariances");
     const std::size_t n = cloud.size(), kk = std::size_t(k);
     covs.resize(n);
-    ThreadPool pool(threads);
     pool.parallelFor(
         n,
         [&](std::size_t begin, std::size_t end)

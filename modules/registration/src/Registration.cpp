@@ -301,14 +301,14 @@ RegistrationSource::RegistrationSource(const PointCloud& cloud,
 }
 
 const std::vector<Eigen::Matrix3d>& RegistrationSource::covariances(int k, double eps,
-                                                                    int threads) const
+                                                                    ThreadPool& pool) const
 {
     if (!haveCovariances_)
     {
         if (!cloud_->empty())
         {
             KdTree tree(cloud_);
-            computeNeighbourhoodCovariances(*cloud_, tree, k, covariances_, threads);
+            computeNeighbourhoodCovariances(*cloud_, tree, k, covariances_, pool);
             for (auto& C : covariances_) C = regularizeCovariance(C, eps);
         }
         haveCovariances_ = true;
@@ -325,6 +325,9 @@ std::vector<Eigen::Matrix3d> RegistrationSource::releaseCovariances()
 std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCovariances(
     const std::shared_ptr<const RegistrationTarget>& target, int k, double eps, int threads)
 {
+    if (threads < 1)
+        throw Error("NeighbourhoodCovarianceCache: threads must be >= 1, got " +
+                    std::to_string(threads));
     if (target.get() == base_.get() && withCovariances_) return withCovariances_;
     base_ = target;
     const PointCloud* cloud = target ? target->pointCloud() : nullptr;
@@ -336,8 +339,9 @@ std::shared_ptr<const RegistrationTarget> NeighbourhoodCovarianceCache::withCova
     std::vector<Eigen::Matrix3d> covs;
     if (!cloud->empty())
     {
+        if (!pool_ || pool_->threads() != threads) pool_ = std::make_unique<ThreadPool>(threads);
         KdTree tree(cloud);
-        computeNeighbourhoodCovariances(*cloud, tree, k, covs, threads);
+        computeNeighbourhoodCovariances(*cloud, tree, k, covs, *pool_);
         for (auto& C : covs) C = regularizeCovariance(C, eps);
     }
     withCovariances_ = std::make_shared<TargetWithCovariances>(target, std::move(covs));
@@ -768,7 +772,7 @@ RegistrationResult Registration::align(const RegistrationSource& source,
     const std::vector<Eigen::Matrix3d>* covs = nullptr;
     if (p.residual == ResidualType::ClassicGicp)
     {
-        covs = &source.covariances(p.classicNeighbours, p.covarianceEpsilon, pool_.threads());
+        covs = &source.covariances(p.classicNeighbours, p.covarianceEpsilon, pool_);
         if (covs->size() != n)
             throw Error("Registration: ClassicGicp needs one covariance per source point");
     }

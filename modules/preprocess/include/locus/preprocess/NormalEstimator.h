@@ -176,7 +176,10 @@ class NormalEstimator
 /// Covariance (1/n normalisation, about the neighbourhood mean, in double) of the k nearest
 /// neighbours of every point of `cloud` (the point itself included), for classic GICP (Segal et
 /// al.). Points with fewer than 3 neighbours get the identity. `tree` must be built over `cloud`.
-/// Multi-threaded over fixed contiguous chunks; bit-identical for any `threads` >= 1.
+/// Multi-threaded over fixed contiguous chunks on `pool`; bit-identical for any thread count.
+void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
+                                     std::vector<Eigen::Matrix3d>& covs, ThreadPool& pool);
+/// The same on a pool of `threads` (>= 1) made for this call (one-off callers and tests).
 void computeNeighbourhoodCovariances(const PointCloud& cloud, const KdTree& tree, int k,
                                      std::vector<Eigen::Matrix3d>& covs, int threads = 1);
 

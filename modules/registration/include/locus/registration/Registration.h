@@ -141,8 +141,8 @@ class RegistrationSource
     RegistrationSource(const PointCloud& cloud, std::vector<Eigen::Matrix3d> covariances);
     const PointCloud& cloud() const { return *cloud_; }
     /// The classic-GICP covariances: computed from `k` neighbours and regularised to (eps, 1, 1)
-    /// the first time, then the same vector (whatever k and eps of later calls).
-    const std::vector<Eigen::Matrix3d>& covariances(int k, double eps, int threads) const;
+    /// the first time (on `pool`), then the same vector (whatever k and eps of later calls).
+    const std::vector<Eigen::Matrix3d>& covariances(int k, double eps, ThreadPool& pool) const;
     bool hasCovariances() const { return haveCovariances_; }
     /// Hands the covariances over (e.g. to the scan-to-scan target of the next scan).
     std::vector<Eigen::Matrix3d> releaseCovariances();
@@ -160,11 +160,14 @@ class RegistrationSource
 class NeighbourhoodCovarianceCache
 {
    public:
+    /// `threads` (>= 1): the workers of the cache's own pool, kept across calls (made again
+    /// only when the count changes).
     std::shared_ptr<const RegistrationTarget> withCovariances(
         const std::shared_ptr<const RegistrationTarget>& target, int k, double eps, int threads);
 
    private:
     std::shared_ptr<const RegistrationTarget> base_, withCovariances_;
+    std::unique_ptr<ThreadPool> pool_;
 };
 
 /// Everything a caller needs to judge a registration.
