@@ -217,6 +217,13 @@ recovery:               # a failed / implausible / inconsistent (innovation) res
   # held-out every 4th scan phases 0/2/3 0.73/0.49/5.25 -> 0.63/0.70/5.56 m and the BALM starts'
   # max/median ms_total 2.95 -> 3.02 (3 also; with scan_to_map.max_iterations 12 the latency holds,
   # 2.95, and the held-out rows get worse still: 0.80/0.87/6.09 m). Both stay off.
+  # Session 25 (issue-14 note): the ranking after hypothesis_iterations is what fails on the
+  # catastrophic rows. Converging every hypothesis (11) fixes BALM every 3rd scan phase 0
+  # 7.35 -> 0.29 m and every 4th phase 3 5.25 -> 0.65 m, but the scans that recover then take
+  # 3.5-4.1x the median. With scan_to_map.max_iterations 10 and yaw_step_deg 30 the latency holds
+  # (<= 2.98x, 10 of 15 BALM rows pass against 9), but the held-out every 4th phases 0 / 2 get
+  # worse (0.73 / 0.49 -> 0.80 / 0.83 m), and so do the 2D runs without odometry (radish_2d.yaml
+  # inherits this file): lost translation 6.6 -> 15.3 m on intel, 0.9 -> 5.5 m on aces.
   converged_hypotheses: 1
   yaw_step_deg: 15.0
   max_yaw_deg: 60.0
